@@ -1,0 +1,2 @@
+//! `autopilot`: the daemon and its command-line tools.
+fn main() {}

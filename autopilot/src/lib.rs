@@ -1,0 +1,6 @@
+//! # autopilot
+//!
+//! The boat's autopilot companion as a library: vessel model, occupancy map, planner, exploration,
+//! guidance, observer, control, thrust allocation and the sequencer, plus the daemon's pure cores.
+//! Layer: pure cores (no IO, time passed in); the `autopilot` binary is the thin tokio shell.
+//! It does not simulate anything (that is the `sim` crate).

@@ -1,0 +1,2 @@
+//! `sim`: the simulator's command line.
+fn main() {}

@@ -1,0 +1,5 @@
+//! # sim
+//!
+//! The software-in-the-loop simulator: world from map files, hull and thruster dynamics, lidar and
+//! ultrasonic models, firmware in the loop, scenario runner, reports and plots.
+//! It has no control logic of its own: it drives the `autopilot` crate's cores.

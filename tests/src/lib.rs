@@ -1,0 +1,1 @@
+//! End-to-end test support: a test ground station that speaks like QGroundControl.
