@@ -4,3 +4,9 @@
 //! guidance, observer, control, thrust allocation and the sequencer, plus the daemon's pure cores.
 //! Layer: pure cores (no IO, time passed in); the `autopilot` binary is the thin tokio shell.
 //! It does not simulate anything (that is the `sim` crate).
+#![cfg_attr(test, allow(clippy::unwrap_used))]
+
+pub mod actuation;
+pub mod frames;
+pub mod sensors;
+pub mod time;
