@@ -10,3 +10,5 @@ pub mod actuation;
 pub mod frames;
 pub mod sensors;
 pub mod time;
+pub mod vessel;
+pub mod world;
