@@ -8,6 +8,7 @@
 
 pub mod actuation;
 pub mod frames;
+pub mod lidar;
 pub mod sensors;
 pub mod time;
 pub mod vessel;

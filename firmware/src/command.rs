@@ -85,7 +85,7 @@ pub struct GateCounters {
 #[derive(Debug, Clone)]
 pub struct CommandGate {
     timeout_us: u64,
-    last_seq: Option<u32>,
+    last_seq: Option<u16>,
     last_valid_us: u64,
     setpoint: Setpoint,
     state: WatchdogState,
@@ -107,7 +107,7 @@ impl CommandGate {
     }
 
     /// Offers the command `seq` received at `now_us`.
-    pub fn offer(&mut self, seq: u32, setpoint: Setpoint, now_us: u64) -> Verdict {
+    pub fn offer(&mut self, seq: u16, setpoint: Setpoint, now_us: u64) -> Verdict {
         self.update(now_us);
         if !setpoint.is_finite() {
             self.counters.invalid += 1;
@@ -119,7 +119,7 @@ impl CommandGate {
                 self.counters.duplicate += 1;
                 return Verdict::Duplicate;
             }
-            if ahead >= 1 << 31 {
+            if ahead >= 1 << 15 {
                 self.counters.stale += 1;
                 return Verdict::Stale;
             }
@@ -162,7 +162,7 @@ impl CommandGate {
 
     /// Sequence number of the last applied command.
     #[must_use]
-    pub fn last_applied_seq(&self) -> Option<u32> {
+    pub fn last_applied_seq(&self) -> Option<u16> {
         self.last_seq
     }
 
@@ -200,9 +200,9 @@ mod tests {
         assert_eq!(g.offer(9, sp(0.6), 2), Verdict::Stale);
         assert_eq!(g.offer(11, sp(f32::NAN), 3), Verdict::Invalid);
         assert_eq!(g.output().thrust, [0.5; 3]);
-        // Wrap-around: u32::MAX → 0 is "newer".
+        // Wrap-around: u16::MAX → 0 is "newer".
         let mut g = CommandGate::new(500_000);
-        assert_eq!(g.offer(u32::MAX, sp(0.1), 0), Verdict::Applied);
+        assert_eq!(g.offer(u16::MAX, sp(0.1), 0), Verdict::Applied);
         assert_eq!(g.offer(0, sp(0.2), 1), Verdict::Applied);
         assert_eq!(g.counters().applied, 2);
     }
@@ -264,7 +264,7 @@ mod tests {
         let mut g = CommandGate::new(500_000);
         g.offer(1, sp(0.5), 0);
         for (i, t) in (100_000..=600_000).step_by(100_000).enumerate() {
-            g.offer(2 + i as u32, sp(f32::INFINITY), t);
+            g.offer(2 + i as u16, sp(f32::INFINITY), t);
         }
         g.update(600_000);
         assert_eq!(g.state(), WatchdogState::Tripped);

@@ -1,2 +1,26 @@
 //! `autopilot`: the daemon and its command-line tools.
-fn main() {}
+
+mod lidar;
+
+use clap::Parser;
+use std::process::ExitCode;
+
+/// The boat's autopilot companion.
+#[derive(Debug, Parser)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Command {
+    /// Talk to an RPLidar A1/A2 (real or emulated) and print its revolutions.
+    Lidar(lidar::Args),
+}
+
+fn main() -> anyhow::Result<ExitCode> {
+    match Cli::parse().command {
+        Command::Lidar(args) => lidar::run(args),
+    }
+}
