@@ -77,6 +77,38 @@ pub fn rad_to_cdeg_heading(rad: f64) -> u16 {
     cdeg.rem_euclid(36_000) as u16
 }
 
+/// Degrees from a MAVLink degE7 integer (what QGC `.plan` and `QGC WPL` files store).
+#[must_use]
+pub fn deg_e7_to_deg(deg_e7: i32) -> f64 {
+    f64::from(deg_e7) * 1e-7
+}
+
+/// A MAVLink degE7 integer from degrees; `None` if not finite or out of the i32 range.
+#[must_use]
+pub fn deg_to_deg_e7(deg: f64) -> Option<i32> {
+    to_i32(round(deg * 1e7))
+}
+
+/// Metres from the `m * 1e4` integer that MISSION_ITEM_INT uses for x / y in local frames.
+#[must_use]
+pub fn m_e4_to_m(m_e4: i32) -> f64 {
+    f64::from(m_e4) * 1e-4
+}
+
+/// The `m * 1e4` integer of MISSION_ITEM_INT local x / y; `None` if not finite or out of range.
+#[must_use]
+pub fn m_to_m_e4(m: f64) -> Option<i32> {
+    to_i32(round(m * 1e4))
+}
+
+fn to_i32(v: f64) -> Option<i32> {
+    if v.is_finite() && v >= f64::from(i32::MIN) && v <= f64::from(i32::MAX) {
+        Some(v as i32)
+    } else {
+        None
+    }
+}
+
 /// Rounds half away from zero without `std` (the firmware has no libm); values beyond 2^52
 /// are already integers and come back unchanged.
 fn round(x: f64) -> f64 {
@@ -139,5 +171,17 @@ mod tests {
         assert_eq!(m_to_cm_u16(1e9), u16::MAX);
         assert_eq!(m_to_mm(-0.0015), -2);
         assert!((cm_to_m(150.0) - 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn deg_e7_and_m_e4_round_trip_exactly() {
+        for &v in &[0, 1, -1, 633_000_000, -1_799_999_999, i32::MAX, i32::MIN] {
+            assert_eq!(deg_to_deg_e7(deg_e7_to_deg(v)), Some(v), "degE7 {v}");
+            assert_eq!(m_to_m_e4(m_e4_to_m(v)), Some(v), "mE4 {v}");
+            assert_eq!(rad_to_deg_e7(deg_e7_to_rad(v)), Some(v), "degE7 via rad {v}");
+        }
+        assert_eq!(deg_to_deg_e7(f64::INFINITY), None);
+        assert_eq!(m_to_m_e4(1e9), None);
+        assert_eq!(m_to_m_e4(1.23456), Some(12_346));
     }
 }
