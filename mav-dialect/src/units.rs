@@ -178,7 +178,11 @@ mod tests {
         for &v in &[0, 1, -1, 633_000_000, -1_799_999_999, i32::MAX, i32::MIN] {
             assert_eq!(deg_to_deg_e7(deg_e7_to_deg(v)), Some(v), "degE7 {v}");
             assert_eq!(m_to_m_e4(m_e4_to_m(v)), Some(v), "mE4 {v}");
-            assert_eq!(rad_to_deg_e7(deg_e7_to_rad(v)), Some(v), "degE7 via rad {v}");
+            assert_eq!(
+                rad_to_deg_e7(deg_e7_to_rad(v)),
+                Some(v),
+                "degE7 via rad {v}"
+            );
         }
         assert_eq!(deg_to_deg_e7(f64::INFINITY), None);
         assert_eq!(m_to_m_e4(1e9), None);
