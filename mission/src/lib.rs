@@ -34,9 +34,11 @@
 //! ```
 
 pub mod codec;
+pub mod file;
 pub mod geo;
 pub mod item;
 pub mod machine;
+pub mod persist;
 pub mod plan;
 pub mod rejection;
 pub mod server;
