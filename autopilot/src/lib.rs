@@ -9,6 +9,8 @@
 pub mod actuation;
 pub mod frames;
 pub mod lidar;
+pub mod map;
+pub mod plan;
 pub mod sensors;
 pub mod time;
 pub mod vessel;

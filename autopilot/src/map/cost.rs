@@ -1,0 +1,250 @@
+//! Inflation and the cost map (thesis sec. 5.3.3-5.3.4, appendix A.2): the exact Euclidean
+//! distance to the nearest obstacle of either occupied layer, cells nearer than the inflation
+//! radius not traversable, the weight w(s) = 1 + 5/(0.1 + d_obj) (eq. 5.6, metres), and the
+//! heading cost of appendix A.2.
+
+use super::edt::{DistanceTransform, FAR};
+use super::layers::{LidarState, OccupancyMap};
+use super::GridGeometry;
+use crate::frames::{wrap_pi, PoseNed};
+use serde::{Deserialize, Serialize};
+
+/// Hull radius of CS Saucer [m] (thesis Table 3.1 / sec. 2.1).
+pub const HULL_RADIUS_M: f64 = 0.274;
+
+/// Cost-map parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CostParams {
+    /// Cells whose centre is nearer than this to an obstacle centre are not traversable [m].
+    pub inflation_radius_m: f64,
+    /// Numerator of eq. 5.6 (5 in the thesis).
+    pub weight_gain: f64,
+    /// Offset of eq. 5.6 [m] (0.1 in the thesis).
+    pub weight_offset_m: f64,
+}
+
+impl Default for CostParams {
+    fn default() -> Self {
+        Self {
+            // Hull radius plus a 5 cm margin.
+            inflation_radius_m: HULL_RADIUS_M + 0.05,
+            weight_gain: 5.0,
+            weight_offset_m: 0.1,
+        }
+    }
+}
+
+/// What the cost map says about a cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CellClass {
+    /// An obstacle (lidar occupied or proximity detection).
+    Obstacle,
+    /// Nearer to an obstacle than the inflation radius.
+    Inflated,
+    /// Never observed (traversable only by planners that allow it).
+    Unknown,
+    /// Known free water outside the inflation.
+    Free,
+}
+
+/// The planning view of an [`OccupancyMap`]: distances, weights and classes per cell.
+#[derive(Debug, Clone)]
+pub struct CostMap {
+    geometry: GridGeometry,
+    params: CostParams,
+    edt: DistanceTransform,
+    dist_m: Vec<f64>,
+    weight: Vec<f64>,
+    class: Vec<CellClass>,
+    min_weight: f64,
+    revision: u64,
+}
+
+impl CostMap {
+    /// Buffers for maps of `geometry`; call [`CostMap::rebuild`] to fill them.
+    #[must_use]
+    pub fn new(geometry: GridGeometry, params: CostParams) -> Self {
+        let n = geometry.rows() * geometry.cols();
+        Self {
+            geometry,
+            params,
+            edt: DistanceTransform::new(geometry.rows(), geometry.cols()),
+            dist_m: vec![f64::INFINITY; n],
+            weight: vec![1.0; n],
+            class: vec![CellClass::Unknown; n],
+            min_weight: 1.0,
+            revision: 0,
+        }
+    }
+
+    /// A cost map built from `map` now.
+    #[must_use]
+    pub fn from_map(map: &OccupancyMap, params: CostParams) -> Self {
+        let mut c = Self::new(*map.geometry(), params);
+        c.rebuild(map);
+        c
+    }
+
+    /// Recomputes distances, inflation and weights from `map` (same geometry as at
+    /// construction; a map of another size is ignored and leaves the cost map unchanged).
+    /// Linear in the number of cells; no allocation.
+    pub fn rebuild(&mut self, map: &OccupancyMap) {
+        if map.size() != (self.geometry.rows(), self.geometry.cols()) {
+            return;
+        }
+        self.geometry = *map.geometry();
+        self.edt.compute(|i| map.is_obstacle(i));
+        let res = self.geometry.resolution_m();
+        // Blocked when d² < (r/res)² (cells²); the epsilon keeps a centre exactly on the radius
+        // traversable despite rounding in r/res.
+        let r_cells = self.params.inflation_radius_m / res;
+        let r2 = r_cells * r_cells - 1e-9;
+        let (gain, off) = (self.params.weight_gain, self.params.weight_offset_m);
+        let mut min_w = f64::INFINITY;
+        for (i, &d2) in self.edt.squared_cells().iter().enumerate() {
+            let d_m = if d2 >= FAR * 0.5 {
+                f64::INFINITY
+            } else {
+                d2.sqrt() * res
+            };
+            self.dist_m[i] = d_m;
+            let w = 1.0 + gain / (off + d_m);
+            self.weight[i] = w;
+            self.class[i] = if d2 == 0.0 {
+                CellClass::Obstacle
+            } else if d2 < r2 {
+                CellClass::Inflated
+            } else if map.lidar(i) == LidarState::Unknown {
+                CellClass::Unknown
+            } else {
+                CellClass::Free
+            };
+            if d2 >= r2 && w < min_w {
+                min_w = w;
+            }
+        }
+        self.min_weight = if min_w.is_finite() { min_w } else { 1.0 };
+        self.revision = map.revision();
+    }
+
+    /// Geometry shared with the occupancy map.
+    #[must_use]
+    pub fn geometry(&self) -> &GridGeometry {
+        &self.geometry
+    }
+
+    /// Parameters.
+    #[must_use]
+    pub fn params(&self) -> &CostParams {
+        &self.params
+    }
+
+    /// Map revision this cost map was built from.
+    #[must_use]
+    pub fn revision(&self) -> u64 {
+        self.revision
+    }
+
+    /// (rows, cols).
+    #[must_use]
+    pub fn size(&self) -> (usize, usize) {
+        (self.geometry.rows(), self.geometry.cols())
+    }
+
+    /// Distance from cell centre to the nearest obstacle cell centre [m] (∞ if none).
+    #[must_use]
+    pub fn distance_m(&self, idx: usize) -> f64 {
+        self.dist_m.get(idx).copied().unwrap_or(0.0)
+    }
+
+    /// Eq. 5.6 weight of cell `idx` (whatever its class).
+    #[must_use]
+    pub fn weight(&self, idx: usize) -> f64 {
+        self.weight.get(idx).copied().unwrap_or(f64::INFINITY)
+    }
+
+    /// Class of cell `idx` (Obstacle outside the map).
+    #[must_use]
+    pub fn class(&self, idx: usize) -> CellClass {
+        self.class.get(idx).copied().unwrap_or(CellClass::Obstacle)
+    }
+
+    /// Smallest weight of any cell outside the inflation (the heuristic's scale).
+    #[must_use]
+    pub fn min_weight(&self) -> f64 {
+        self.min_weight
+    }
+
+    /// NED metres to continuous grid coordinates (see [`OccupancyMap::grid_coords`]).
+    #[must_use]
+    pub fn grid_coords(&self, x_m: f64, y_m: f64) -> (f64, f64) {
+        super::grid_frac(&self.geometry, x_m, y_m)
+    }
+
+    /// The cell holding NED point (x, y), if inside.
+    #[must_use]
+    pub fn cell_at(&self, x_m: f64, y_m: f64) -> Option<usize> {
+        let (r, c) = self.grid_coords(x_m, y_m);
+        let (rows, cols) = self.size();
+        if r >= 0.0 && c >= 0.0 && (r as usize) < rows && (c as usize) < cols {
+            Some(r as usize * cols + c as usize)
+        } else {
+            None
+        }
+    }
+
+    /// NED centre of cell `idx`.
+    #[must_use]
+    pub fn centre(&self, idx: usize) -> (f64, f64) {
+        let cols = self.geometry.cols().max(1);
+        self.geometry.cell_centre(idx / cols, idx % cols)
+    }
+}
+
+/// The heading cost of thesis appendix A.2: cells whose bearing from the vessel lies outside a
+/// forward sector cost extra, growing with the angle off the bow (most behind).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct HeadingCost {
+    /// Half-width of the free forward sector [rad] (thesis: 60°).
+    pub sector_half_rad: f64,
+    /// Extra weight per radian off the bow outside the sector (A.2: 2·|angle|).
+    pub gain_per_rad: f64,
+    /// Only cells within this distance of the vessel are penalised [m] (A.2: 6.5, lidar range).
+    pub range_m: f64,
+}
+
+impl Default for HeadingCost {
+    fn default() -> Self {
+        Self {
+            sector_half_rad: 60f64.to_radians(),
+            gain_per_rad: 2.0,
+            range_m: 6.5,
+        }
+    }
+}
+
+impl HeadingCost {
+    /// Extra weight of a cell at NED offset (dx, dy) [m] from a vessel heading `psi_rad`.
+    #[must_use]
+    pub fn extra(&self, psi_rad: f64, dx_m: f64, dy_m: f64) -> f64 {
+        let r2 = dx_m * dx_m + dy_m * dy_m;
+        if r2 == 0.0 || r2 > self.range_m * self.range_m {
+            return 0.0;
+        }
+        let off = wrap_pi(dy_m.atan2(dx_m) - psi_rad).abs();
+        if off <= self.sector_half_rad {
+            0.0
+        } else {
+            self.gain_per_rad * off
+        }
+    }
+
+    /// Extra weight of cell `idx` of `cost` for a vessel at `pose`.
+    #[must_use]
+    pub fn extra_at(&self, cost: &CostMap, pose: PoseNed, idx: usize) -> f64 {
+        let (x, y) = cost.centre(idx);
+        self.extra(pose.psi_rad, x - pose.x_m, y - pose.y_m)
+    }
+}

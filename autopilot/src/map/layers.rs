@@ -1,0 +1,322 @@
+//! The layered occupancy map of thesis sec. 5.3.6: lidar/SLAM layer (log-odds), proximity layer
+//! (sec. 5.3.2) and path layer, with per-tile revisions.
+
+use super::raycast::traverse;
+use super::GridGeometry;
+use crate::frames::PoseNed;
+use crate::sensors::Scan;
+use serde::{Deserialize, Serialize};
+
+/// What the lidar layer says about a cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LidarState {
+    /// Not (yet) observed well enough either way.
+    Unknown,
+    /// Seen through: water.
+    Free,
+    /// A lidar return: obstacle.
+    Occupied,
+}
+
+/// Parameters of the map layers (all tunable; defaults are the thesis set-up).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct MapParams {
+    /// Log-odds added to a cell a lidar beam ends in.
+    pub log_odds_hit: f32,
+    /// Log-odds added (negative) to a cell a lidar beam passes through.
+    pub log_odds_miss: f32,
+    /// Lower clamp of the log-odds (keeps the map able to change its mind).
+    pub log_odds_min: f32,
+    /// Upper clamp of the log-odds.
+    pub log_odds_max: f32,
+    /// A cell is occupied when its log-odds is above this.
+    pub occupied_above: f32,
+    /// A cell is free when its log-odds is below this (between the two: unknown).
+    pub free_below: f32,
+    /// Proximity readings strictly above this mark a cell [m] (thesis 5.3.2: 0.15).
+    pub proximity_min_m: f64,
+    /// Proximity readings strictly below this mark a cell [m] (thesis 5.3.2: 1.0).
+    pub proximity_max_m: f64,
+    /// A proximity detection is cleared after this many later readings saw through it
+    /// (0 = never clear, the thesis behaviour).
+    pub proximity_clear_after: u8,
+    /// Tile edge length in cells, for revisions and streaming.
+    pub tile_cells: usize,
+}
+
+impl Default for MapParams {
+    fn default() -> Self {
+        Self {
+            log_odds_hit: 0.85,
+            log_odds_miss: -0.4,
+            log_odds_min: -2.0,
+            log_odds_max: 3.5,
+            occupied_above: 0.5,
+            free_below: -0.3,
+            proximity_min_m: 0.15,
+            proximity_max_m: 1.0,
+            proximity_clear_after: 2,
+            tile_cells: 16,
+        }
+    }
+}
+
+/// What went wrong building a map.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MapError {
+    /// The geometry has no cells.
+    #[error("map geometry has no cells")]
+    Empty,
+    /// A parameter is out of range.
+    #[error("bad map parameter: {0}")]
+    BadParam(&'static str),
+}
+
+/// What one scan update did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ScanOutcome {
+    /// Beams used.
+    pub beams_used: usize,
+    /// Beams dropped (non-finite angle or range, or below the sensor's minimum range).
+    pub beams_dropped: usize,
+    /// Cells whose lidar state changed.
+    pub cells_changed: usize,
+}
+
+/// The layered occupancy map.
+#[derive(Debug, Clone)]
+pub struct OccupancyMap {
+    pub(super) geometry: GridGeometry,
+    pub(super) params: MapParams,
+    pub(super) log_odds: Vec<f32>,
+    /// Proximity layer: 1 = occupied by a proximity reading.
+    pub(super) proximity: Vec<u8>,
+    /// See-through count of each proximity detection.
+    pub(super) proximity_misses: Vec<u8>,
+    pub(super) path: Vec<bool>,
+    pub(super) path_cells: Vec<usize>,
+    /// Per-cell stamp of the last range reading that touched it (so a cone visits each cell once).
+    pub(super) stamp: Vec<u32>,
+    pub(super) stamp_now: u32,
+    pub(super) tiles_r: usize,
+    pub(super) tiles_c: usize,
+    pub(super) tile_rev: Vec<u64>,
+    pub(super) revision: u64,
+}
+
+impl OccupancyMap {
+    /// An all-unknown map over `geometry`.
+    ///
+    /// # Errors
+    /// [`MapError`] for an empty geometry or inconsistent parameters.
+    pub fn new(geometry: GridGeometry, params: MapParams) -> Result<Self, MapError> {
+        let (rows, cols) = (geometry.rows(), geometry.cols());
+        let n = rows * cols;
+        if n == 0 {
+            return Err(MapError::Empty);
+        }
+        if params.tile_cells == 0 {
+            return Err(MapError::BadParam("tile_cells must be > 0"));
+        }
+        if !(params.free_below <= params.occupied_above
+            && params.log_odds_min < params.log_odds_max
+            && params.log_odds_hit > 0.0
+            && params.log_odds_miss < 0.0)
+        {
+            return Err(MapError::BadParam("log-odds thresholds inconsistent"));
+        }
+        if !(params.proximity_min_m >= 0.0 && params.proximity_min_m < params.proximity_max_m) {
+            return Err(MapError::BadParam("proximity_min_m must be in [0, proximity_max_m)"));
+        }
+        let tiles_r = rows.div_ceil(params.tile_cells);
+        let tiles_c = cols.div_ceil(params.tile_cells);
+        Ok(Self {
+            geometry,
+            params,
+            log_odds: vec![0.0; n],
+            proximity: vec![0; n],
+            proximity_misses: vec![0; n],
+            path: vec![false; n],
+            path_cells: Vec::new(),
+            stamp: vec![0; n],
+            stamp_now: 0,
+            tiles_r,
+            tiles_c,
+            tile_rev: vec![0; tiles_r * tiles_c],
+            revision: 0,
+        })
+    }
+
+    /// The map's geometry (the one cell ⇄ NED conversion, from `world`).
+    #[must_use]
+    pub fn geometry(&self) -> &GridGeometry {
+        &self.geometry
+    }
+
+    /// The parameters.
+    #[must_use]
+    pub fn params(&self) -> &MapParams {
+        &self.params
+    }
+
+    /// (rows, cols).
+    #[must_use]
+    pub fn size(&self) -> (usize, usize) {
+        (self.geometry.rows(), self.geometry.cols())
+    }
+
+    /// NED metres to continuous grid coordinates (row_f, col_f): cell (r, c) covers
+    /// [r, r+1) × [c, c+1). Derived from the geometry's cell centres.
+    #[must_use]
+    pub fn grid_coords(&self, x_m: f64, y_m: f64) -> (f64, f64) {
+        super::grid_frac(&self.geometry, x_m, y_m)
+    }
+
+    /// The cell index holding NED point (x, y), if inside.
+    #[must_use]
+    pub fn cell_at(&self, x_m: f64, y_m: f64) -> Option<usize> {
+        let (r, c) = self.grid_coords(x_m, y_m);
+        let (rows, cols) = self.size();
+        if r >= 0.0 && c >= 0.0 && (r as usize) < rows && (c as usize) < cols {
+            Some(r as usize * cols + c as usize)
+        } else {
+            None
+        }
+    }
+
+    #[inline]
+    pub(super) fn state_of(&self, l: f32) -> LidarState {
+        if l > self.params.occupied_above {
+            LidarState::Occupied
+        } else if l < self.params.free_below {
+            LidarState::Free
+        } else {
+            LidarState::Unknown
+        }
+    }
+
+    /// Lidar-layer state of cell `idx` (Unknown outside the map).
+    #[must_use]
+    pub fn lidar(&self, idx: usize) -> LidarState {
+        self.log_odds.get(idx).map_or(LidarState::Unknown, |&l| self.state_of(l))
+    }
+
+    /// Whether the proximity layer marks cell `idx`.
+    #[must_use]
+    pub fn proximity(&self, idx: usize) -> bool {
+        self.proximity.get(idx).is_some_and(|&p| p != 0)
+    }
+
+    /// Whether the path layer holds cell `idx`.
+    #[must_use]
+    pub fn on_path(&self, idx: usize) -> bool {
+        self.path.get(idx).copied().unwrap_or(false)
+    }
+
+    /// Obstacle in either occupied layer (what inflation and costs are built from).
+    #[must_use]
+    pub fn is_obstacle(&self, idx: usize) -> bool {
+        self.proximity(idx) || self.lidar(idx) == LidarState::Occupied
+    }
+
+    /// The map-wide revision: increases by one with every update that changed something.
+    #[must_use]
+    pub fn revision(&self) -> u64 {
+        self.revision
+    }
+
+    #[inline]
+    pub(super) fn touch_tile(&mut self, idx: usize) {
+        let cols = self.geometry.cols();
+        let t = (idx / cols / self.params.tile_cells) * self.tiles_c
+            + (idx % cols) / self.params.tile_cells;
+        if let Some(r) = self.tile_rev.get_mut(t) {
+            *r = self.revision;
+        }
+    }
+
+    /// Sets a cell's lidar state directly (a known map, e.g. for tests or a prior chart).
+    pub fn set_lidar(&mut self, idx: usize, state: LidarState) {
+        let l = match state {
+            LidarState::Unknown => 0.0,
+            LidarState::Free => self.params.log_odds_min,
+            LidarState::Occupied => self.params.log_odds_max,
+        };
+        if let Some(old) = self.log_odds.get(idx).copied() {
+            if self.state_of(old) != state {
+                self.begin_update();
+                self.touch_tile(idx);
+            }
+            self.log_odds[idx] = l;
+        }
+    }
+
+    pub(super) fn begin_update(&mut self) {
+        // One revision per update call; idempotent within it via the caller's `changed` flag.
+        self.revision += 1;
+    }
+
+    /// Integrates one lidar revolution taken at `pose` (the lidar at the hull centre): the
+    /// cells along each beam become more free, the end cell more occupied; beams with no return
+    /// or at the sensor's maximum range only clear. Exact grid traversal, no allocation.
+    pub fn update_scan(&mut self, pose: PoseNed, scan: &Scan) -> ScanOutcome {
+        let mut out = ScanOutcome::default();
+        let (rows, cols) = self.size();
+        let start = self.grid_coords(pose.x_m, pose.y_m);
+        let res = self.geometry.resolution_m();
+        let rev_before = self.revision;
+        self.revision += 1;
+        let (hit, miss) = (self.params.log_odds_hit, self.params.log_odds_miss);
+        let (lo, hi) = (self.params.log_odds_min, self.params.log_odds_max);
+        let max_m = scan.range_max_m;
+        for beam in &scan.beams {
+            let (range_m, hits) = match beam.range_m {
+                Some(r) if r.is_finite() && r >= scan.range_min_m && r < max_m => (r, true),
+                Some(r) if r.is_finite() && r >= max_m => (max_m, false),
+                None if max_m.is_finite() && max_m > 0.0 => (max_m, false),
+                _ => {
+                    out.beams_dropped += 1;
+                    continue;
+                }
+            };
+            if !beam.angle_body_rad.is_finite() {
+                out.beams_dropped += 1;
+                continue;
+            }
+            out.beams_used += 1;
+            let (s, c) = (pose.psi_rad + beam.angle_body_rad).sin_cos();
+            // NED: north = cos, east = sin; grid row grows southwards.
+            let end = (start.0 - c * range_m / res, start.1 + s * range_m / res);
+            let mut changed = 0usize;
+            let log_odds = &mut self.log_odds;
+            let tile_rev = &mut self.tile_rev;
+            let (ts, tiles_c, rev) = (self.params.tile_cells, self.tiles_c, self.revision);
+            let (occ, free) = (self.params.occupied_above, self.params.free_below);
+            let class = |l: f32| u8::from(l > occ) + 2 * u8::from(l < free);
+            traverse(rows, cols, start, end, |r, col, last| {
+                let idx = r * cols + col;
+                let Some(l) = log_odds.get_mut(idx) else {
+                    return false;
+                };
+                let before = class(*l);
+                let delta = if last && hits { hit } else { miss };
+                *l = (*l + delta).clamp(lo, hi);
+                if class(*l) != before {
+                    changed += 1;
+                    if let Some(t) = tile_rev.get_mut((r / ts) * tiles_c + col / ts) {
+                        *t = rev;
+                    }
+                }
+                true
+            });
+            out.cells_changed += changed;
+        }
+        if out.cells_changed == 0 {
+            self.revision = rev_before;
+        }
+        out
+    }
+}

@@ -1,0 +1,26 @@
+//! Path planning over the cost map (thesis sec. 5.3.5).
+//!
+//! - [`astar`]: the optimal 8-connected A* core on flat arrays (also the Moving AI runner's).
+//! - [`Planner`]: plans on a [`crate::map::CostMap`] from the vessel pose to a goal point and
+//!   returns a [`Path`] of NED points (shortcut, then re-discretised at a fixed spacing).
+//! - [`scen`]: Moving AI `.scen` files and octile queries.
+//!
+//! ```no_run
+//! # use autopilot::{map::*, plan::*, frames::PoseNed};
+//! # fn demo(cost: &CostMap) -> Result<(), PlanError> {
+//! let mut planner = Planner::new(PlannerParams::default());
+//! let path = planner.plan(cost, PoseNed::new(1.0, 1.0, 0.0), PointNed::new(20.0, 5.0))?;
+//! println!("{} points, {:.2} m", path.points.len(), path.length_m);
+//! # Ok(()) }
+//! ```
+
+pub mod astar;
+mod grid;
+mod path;
+pub mod scen;
+
+pub use grid::{PlanError, Planner, PlannerParams};
+pub use path::{resample, Path, PointNed};
+
+#[cfg(test)]
+mod tests;
