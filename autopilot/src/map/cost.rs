@@ -65,11 +65,11 @@ impl CostMap {
     /// Buffers for maps of `geometry`; call [`CostMap::rebuild`] to fill them.
     #[must_use]
     pub fn new(geometry: GridGeometry, params: CostParams) -> Self {
-        let n = geometry.rows() * geometry.cols();
+        let n = geometry.rows * geometry.cols;
         Self {
             geometry,
             params,
-            edt: DistanceTransform::new(geometry.rows(), geometry.cols()),
+            edt: DistanceTransform::new(geometry.rows, geometry.cols),
             dist_m: vec![f64::INFINITY; n],
             weight: vec![1.0; n],
             class: vec![CellClass::Unknown; n],
@@ -90,12 +90,12 @@ impl CostMap {
     /// construction; a map of another size is ignored and leaves the cost map unchanged).
     /// Linear in the number of cells; no allocation.
     pub fn rebuild(&mut self, map: &OccupancyMap) {
-        if map.size() != (self.geometry.rows(), self.geometry.cols()) {
+        if map.size() != (self.geometry.rows, self.geometry.cols) {
             return;
         }
         self.geometry = *map.geometry();
         self.edt.compute(|i| map.is_obstacle(i));
-        let res = self.geometry.resolution_m();
+        let res = self.geometry.resolution_m;
         // Blocked when d² < (r/res)² (cells²); the epsilon keeps a centre exactly on the radius
         // traversable despite rounding in r/res.
         let r_cells = self.params.inflation_radius_m / res;
@@ -149,7 +149,7 @@ impl CostMap {
     /// (rows, cols).
     #[must_use]
     pub fn size(&self) -> (usize, usize) {
-        (self.geometry.rows(), self.geometry.cols())
+        (self.geometry.rows, self.geometry.cols)
     }
 
     /// Distance from cell centre to the nearest obstacle cell centre [m] (∞ if none).
@@ -185,20 +185,18 @@ impl CostMap {
     /// The cell holding NED point (x, y), if inside.
     #[must_use]
     pub fn cell_at(&self, x_m: f64, y_m: f64) -> Option<usize> {
-        let (r, c) = self.grid_coords(x_m, y_m);
-        let (rows, cols) = self.size();
-        if r >= 0.0 && c >= 0.0 && (r as usize) < rows && (c as usize) < cols {
-            Some(r as usize * cols + c as usize)
-        } else {
-            None
-        }
+        let g = &self.geometry;
+        g.cell_at_ned(x_m, y_m).and_then(|c| g.index(c))
     }
 
     /// NED centre of cell `idx`.
     #[must_use]
     pub fn centre(&self, idx: usize) -> (f64, f64) {
-        let cols = self.geometry.cols().max(1);
-        self.geometry.cell_centre(idx / cols, idx % cols)
+        let cols = self.geometry.cols.max(1);
+        let [x, y] = self
+            .geometry
+            .cell_center_ned(crate::world::Cell::new(idx / cols, idx % cols));
+        (x, y)
     }
 }
 

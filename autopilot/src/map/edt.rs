@@ -60,7 +60,12 @@ impl DistanceTransform {
             for r in 0..rows {
                 self.f[r] = self.d2[r * cols + c];
             }
-            envelope(&self.f[..rows], &mut self.out[..rows], &mut self.v, &mut self.z);
+            envelope(
+                &self.f[..rows],
+                &mut self.out[..rows],
+                &mut self.v,
+                &mut self.z,
+            );
             for r in 0..rows {
                 self.d2[r * cols + c] = self.out[r];
             }

@@ -66,7 +66,7 @@ impl Default for MapParams {
 /// What went wrong building a map.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
-pub enum MapError {
+pub enum LayerError {
     /// The geometry has no cells.
     #[error("map geometry has no cells")]
     Empty,
@@ -111,25 +111,27 @@ impl OccupancyMap {
     /// An all-unknown map over `geometry`.
     ///
     /// # Errors
-    /// [`MapError`] for an empty geometry or inconsistent parameters.
-    pub fn new(geometry: GridGeometry, params: MapParams) -> Result<Self, MapError> {
-        let (rows, cols) = (geometry.rows(), geometry.cols());
+    /// [`LayerError`] for an empty geometry or inconsistent parameters.
+    pub fn new(geometry: GridGeometry, params: MapParams) -> Result<Self, LayerError> {
+        let (rows, cols) = (geometry.rows, geometry.cols);
         let n = rows * cols;
         if n == 0 {
-            return Err(MapError::Empty);
+            return Err(LayerError::Empty);
         }
         if params.tile_cells == 0 {
-            return Err(MapError::BadParam("tile_cells must be > 0"));
+            return Err(LayerError::BadParam("tile_cells must be > 0"));
         }
         if !(params.free_below <= params.occupied_above
             && params.log_odds_min < params.log_odds_max
             && params.log_odds_hit > 0.0
             && params.log_odds_miss < 0.0)
         {
-            return Err(MapError::BadParam("log-odds thresholds inconsistent"));
+            return Err(LayerError::BadParam("log-odds thresholds inconsistent"));
         }
         if !(params.proximity_min_m >= 0.0 && params.proximity_min_m < params.proximity_max_m) {
-            return Err(MapError::BadParam("proximity_min_m must be in [0, proximity_max_m)"));
+            return Err(LayerError::BadParam(
+                "proximity_min_m must be in [0, proximity_max_m)",
+            ));
         }
         let tiles_r = rows.div_ceil(params.tile_cells);
         let tiles_c = cols.div_ceil(params.tile_cells);
@@ -165,7 +167,7 @@ impl OccupancyMap {
     /// (rows, cols).
     #[must_use]
     pub fn size(&self) -> (usize, usize) {
-        (self.geometry.rows(), self.geometry.cols())
+        (self.geometry.rows, self.geometry.cols)
     }
 
     /// NED metres to continuous grid coordinates (row_f, col_f): cell (r, c) covers
@@ -178,13 +180,8 @@ impl OccupancyMap {
     /// The cell index holding NED point (x, y), if inside.
     #[must_use]
     pub fn cell_at(&self, x_m: f64, y_m: f64) -> Option<usize> {
-        let (r, c) = self.grid_coords(x_m, y_m);
-        let (rows, cols) = self.size();
-        if r >= 0.0 && c >= 0.0 && (r as usize) < rows && (c as usize) < cols {
-            Some(r as usize * cols + c as usize)
-        } else {
-            None
-        }
+        let g = &self.geometry;
+        g.cell_at_ned(x_m, y_m).and_then(|c| g.index(c))
     }
 
     #[inline]
@@ -201,7 +198,9 @@ impl OccupancyMap {
     /// Lidar-layer state of cell `idx` (Unknown outside the map).
     #[must_use]
     pub fn lidar(&self, idx: usize) -> LidarState {
-        self.log_odds.get(idx).map_or(LidarState::Unknown, |&l| self.state_of(l))
+        self.log_odds
+            .get(idx)
+            .map_or(LidarState::Unknown, |&l| self.state_of(l))
     }
 
     /// Whether the proximity layer marks cell `idx`.
@@ -230,7 +229,7 @@ impl OccupancyMap {
 
     #[inline]
     pub(super) fn touch_tile(&mut self, idx: usize) {
-        let cols = self.geometry.cols();
+        let cols = self.geometry.cols;
         let t = (idx / cols / self.params.tile_cells) * self.tiles_c
             + (idx % cols) / self.params.tile_cells;
         if let Some(r) = self.tile_rev.get_mut(t) {
@@ -266,7 +265,7 @@ impl OccupancyMap {
         let mut out = ScanOutcome::default();
         let (rows, cols) = self.size();
         let start = self.grid_coords(pose.x_m, pose.y_m);
-        let res = self.geometry.resolution_m();
+        let res = self.geometry.resolution_m;
         let rev_before = self.revision;
         self.revision += 1;
         let (hit, miss) = (self.params.log_odds_hit, self.params.log_odds_miss);

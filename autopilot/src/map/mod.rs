@@ -8,7 +8,7 @@
 //! ```
 //! use autopilot::map::{CostMap, CostParams, MapParams, OccupancyMap, LidarState};
 //! # use autopilot::map::GridGeometry;
-//! # let geometry = GridGeometry { rows: 32, cols: 32, resolution_m: 0.1, origin_x_m: 0.0, origin_y_m: 0.0 };
+//! # let geometry = GridGeometry::new(32, 32, 0.1, [0.0, 0.0]);
 //! let mut map = OccupancyMap::new(geometry, MapParams::default()).unwrap();
 //! for i in 0..32 * 32 { map.set_lidar(i, LidarState::Free); }
 //! map.set_lidar(16 * 32 + 16, LidarState::Occupied);
@@ -20,25 +20,25 @@ mod cost;
 mod edt;
 mod layers;
 mod path_layer;
+mod prior;
 mod proximity;
 pub mod raycast;
 mod reach;
-mod shim;
 mod tile;
 
+pub use crate::world::GridGeometry;
 pub use cost::{CellClass, CostMap, CostParams, HeadingCost, HULL_RADIUS_M};
 pub use edt::DistanceTransform;
-pub use layers::{LidarState, MapError, MapParams, OccupancyMap, ScanOutcome};
+pub use layers::{LayerError, LidarState, MapParams, OccupancyMap, ScanOutcome};
 pub use proximity::RangeOutcome;
 pub use reach::Reachable;
-pub use shim::GridGeometry;
 pub use tile::{CellState, TileId};
 
 /// NED metres to continuous grid coordinates (row_f, col_f), cell (r, c) covering
 /// [r, r+1) × [c, c+1); derived from the geometry's own cell centres (no second convention).
 pub(crate) fn grid_frac(geometry: &GridGeometry, x_m: f64, y_m: f64) -> (f64, f64) {
-    let res = geometry.resolution_m();
-    let (x0, y0) = geometry.cell_centre(0, 0);
+    let res = geometry.resolution_m;
+    let [x0, y0] = geometry.cell_center_ned(crate::world::Cell::new(0, 0));
     ((x0 - x_m) / res + 0.5, (y_m - y0) / res + 0.5)
 }
 

@@ -45,7 +45,7 @@ impl OccupancyMap {
         if d <= p.proximity_min_m {
             return RangeOutcome::Ignored;
         }
-        let res = self.geometry.resolution_m();
+        let res = self.geometry.resolution_m;
         self.stamp_now = self.stamp_now.wrapping_add(1);
         if self.stamp_now == 0 {
             self.stamp.fill(0);
@@ -77,7 +77,8 @@ impl OccupancyMap {
                     if self.stamp[idx] != self.stamp_now {
                         self.stamp[idx] = self.stamp_now;
                         if self.proximity[idx] != 0 {
-                            self.proximity_misses[idx] = self.proximity_misses[idx].saturating_add(1);
+                            self.proximity_misses[idx] =
+                                self.proximity_misses[idx].saturating_add(1);
                             if self.proximity_misses[idx] >= p.proximity_clear_after {
                                 self.proximity[idx] = 0;
                                 self.proximity_misses[idx] = 0;

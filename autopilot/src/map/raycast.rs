@@ -28,8 +28,16 @@ pub fn traverse(
     let step_r: i64 = if dr > 0.0 { 1 } else { -1 };
     let step_c: i64 = if dc > 0.0 { 1 } else { -1 };
     // Parametric distance t ∈ [0, 1] along the segment to the next row / column boundary.
-    let t_delta_r = if dr != 0.0 { (1.0 / dr).abs() } else { f64::INFINITY };
-    let t_delta_c = if dc != 0.0 { (1.0 / dc).abs() } else { f64::INFINITY };
+    let t_delta_r = if dr != 0.0 {
+        (1.0 / dr).abs()
+    } else {
+        f64::INFINITY
+    };
+    let t_delta_c = if dc != 0.0 {
+        (1.0 / dc).abs()
+    } else {
+        f64::INFINITY
+    };
     let mut t_max_r = if dr > 0.0 {
         ((r as f64 + 1.0) - r0) / dr
     } else if dr < 0.0 {
@@ -97,7 +105,10 @@ mod tests {
     #[test]
     fn straight_and_diagonal() {
         let v = cells((0.5, 0.5), (0.5, 3.5), 10);
-        assert_eq!(v, vec![(0, 0, false), (0, 1, false), (0, 2, false), (0, 3, true)]);
+        assert_eq!(
+            v,
+            vec![(0, 0, false), (0, 1, false), (0, 2, false), (0, 3, true)]
+        );
         let v = cells((2.5, 2.5), (0.2, 2.5), 10);
         assert_eq!(v, vec![(2, 2, false), (1, 2, false), (0, 2, true)]);
     }
@@ -126,7 +137,10 @@ mod tests {
                 if p.0.fract() < 1e-9 || p.1.fract() < 1e-9 {
                     continue;
                 }
-                assert!(v.iter().any(|x| (x.0, x.1) == cell), "{a:?}->{b:?} misses {p:?}");
+                assert!(
+                    v.iter().any(|x| (x.0, x.1) == cell),
+                    "{a:?}->{b:?} misses {p:?}"
+                );
             }
         }
     }
@@ -136,7 +150,10 @@ mod tests {
         // From inside to far outside: visits only in-grid cells and stops.
         let v = cells((1.5, 1.5), (1.5, 100.5), 4);
         assert_eq!(v.len(), 3);
-        assert!(!v.iter().any(|x| x.2), "the end cell is outside, so no cell is last");
+        assert!(
+            !v.iter().any(|x| x.2),
+            "the end cell is outside, so no cell is last"
+        );
         // Entirely outside and moving away: nothing.
         assert!(cells((-3.5, 1.5), (-10.5, 1.5), 4).is_empty());
         // Entering from outside.

@@ -47,7 +47,16 @@ impl Reachable {
                     .then(|| nr as usize * cols + nc as usize)
             };
             let open = |dr, dc| at(dr, dc).filter(|&i| ok(i));
-            for (dr, dc) in [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)] {
+            for (dr, dc) in [
+                (-1, -1),
+                (-1, 0),
+                (-1, 1),
+                (0, -1),
+                (0, 1),
+                (1, -1),
+                (1, 0),
+                (1, 1),
+            ] {
                 let Some(nb) = open(dr, dc) else { continue };
                 if dr != 0 && dc != 0 && (open(dr, 0).is_none() || open(0, dc).is_none()) {
                     continue; // no corner cutting, as in the planner

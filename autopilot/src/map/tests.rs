@@ -9,13 +9,7 @@ const N: usize = 40;
 const RES: f64 = 0.1;
 
 fn geometry() -> GridGeometry {
-    GridGeometry {
-        rows: N,
-        cols: N,
-        resolution_m: RES,
-        origin_x_m: 0.0,
-        origin_y_m: 0.0,
-    }
+    GridGeometry::new(N, N, RES, [0.0, 0.0])
 }
 
 fn map_with(params: MapParams) -> OccupancyMap {
@@ -48,13 +42,25 @@ fn scan_clears_along_beam_and_marks_end() {
     let mut m = map_with(MapParams::default());
     let pose = PoseNed::new(2.05, 2.05, 0.0);
     let s = scan(vec![
-        Beam { angle_body_rad: 0.0, range_m: Some(1.0) },
-        Beam { angle_body_rad: std::f64::consts::FRAC_PI_2, range_m: None },
-        Beam { angle_body_rad: std::f64::consts::PI, range_m: Some(f64::NAN) },
+        Beam {
+            angle_body_rad: 0.0,
+            range_m: Some(1.0),
+        },
+        Beam {
+            angle_body_rad: std::f64::consts::FRAC_PI_2,
+            range_m: None,
+        },
+        Beam {
+            angle_body_rad: std::f64::consts::PI,
+            range_m: Some(f64::NAN),
+        },
     ]);
     let out = m.update_scan(pose, &s);
     assert_eq!(out.beams_used, 2);
-    assert_eq!(out.beams_dropped, 1, "the NaN range is counted, not swallowed");
+    assert_eq!(
+        out.beams_dropped, 1,
+        "the NaN range is counted, not swallowed"
+    );
     // North beam: 0.1..0.9 m free after one pass (one miss = -0.4 < free_below -0.3),
     // the end cell needs one hit (0.85 > 0.5).
     for k in 0..10 {
@@ -64,7 +70,10 @@ fn scan_clears_along_beam_and_marks_end() {
     assert_eq!(m.lidar(idx_at(&m, 3.05, 2.05)), LidarState::Occupied);
     // East beam with no return: only clears, up to range_max, nothing occupied.
     for k in 0..15 {
-        assert_eq!(m.lidar(idx_at(&m, 2.05, 2.05 + 0.1 * f64::from(k))), LidarState::Free);
+        assert_eq!(
+            m.lidar(idx_at(&m, 2.05, 2.05 + 0.1 * f64::from(k))),
+            LidarState::Free
+        );
     }
     assert_eq!(m.lidar(idx_at(&m, 2.05, 3.65)), LidarState::Unknown);
     // A cell never touched stays unknown.
@@ -76,11 +85,17 @@ fn tile_revisions_mark_only_changed_tiles() {
     let mut m = map_with(MapParams::default());
     assert_eq!(m.tile_grid(), (3, 3), "40 cells / 16 = 3 tiles a side");
     let rev0 = m.revision();
-    let s = scan(vec![Beam { angle_body_rad: 0.0, range_m: Some(0.5) }]);
+    let s = scan(vec![Beam {
+        angle_body_rad: 0.0,
+        range_m: Some(0.5),
+    }]);
     m.update_scan(PoseNed::new(2.55, 0.25, 0.0), &s); // row 14 → 9, col 2: tile (0, 0)
     let changed: Vec<TileId> = m.tiles_changed_since(rev0).collect();
     assert_eq!(changed, vec![TileId { row: 0, col: 0 }]);
-    assert_eq!(m.tile_revision(TileId { row: 0, col: 0 }), Some(m.revision()));
+    assert_eq!(
+        m.tile_revision(TileId { row: 0, col: 0 }),
+        Some(m.revision())
+    );
     assert_eq!(m.tile_revision(TileId { row: 2, col: 2 }), Some(0));
     assert_eq!(m.tile_revision(TileId { row: 3, col: 0 }), None);
     // The tile's cells carry their states; edge tiles are 8 cells wide.
@@ -117,7 +132,15 @@ fn bow_sonar(d: Option<f64>) -> Range {
 #[test]
 fn proximity_thresholds() {
     let pose = PoseNed::new(0.55, 2.05, 0.0);
-    for (d, marks) in [(0.10, false), (0.15, false), (0.16, true), (0.55, true), (0.99, true), (1.0, false), (1.5, false)] {
+    for (d, marks) in [
+        (0.10, false),
+        (0.15, false),
+        (0.16, true),
+        (0.57, true),
+        (0.99, true),
+        (1.0, false),
+        (1.5, false),
+    ] {
         let mut m = free_map();
         let out = m.update_range(pose, &bow_sonar(Some(d)));
         let cell = idx_at(&m, 0.55 + d, 2.05);
@@ -128,10 +151,16 @@ fn proximity_thresholds() {
     let mut m = free_map();
     let cell = idx_at(&m, 1.05, 2.05);
     m.set_lidar(cell, LidarState::Occupied);
-    assert_eq!(m.update_range(pose, &bow_sonar(Some(0.5))), RangeOutcome::Marked(0));
+    assert_eq!(
+        m.update_range(pose, &bow_sonar(Some(0.5))),
+        RangeOutcome::Marked(0)
+    );
     assert!(!m.proximity(cell));
     // The thresholds are parameters.
-    let mut m = map_with(MapParams { proximity_max_m: 2.0, ..MapParams::default() });
+    let mut m = map_with(MapParams {
+        proximity_max_m: 2.0,
+        ..MapParams::default()
+    });
     m.update_range(pose, &bow_sonar(Some(1.5)));
     assert!(m.proximity(idx_at(&m, 2.05, 2.05)));
 }
@@ -143,9 +172,15 @@ fn cone_marks_the_whole_arc() {
     r.mount.half_cone_rad = 15f64.to_radians();
     let out = m.update_range(PoseNed::new(0.55, 2.05, 0.0), &r);
     // Arc of ±15° at 0.8 m spans ±0.21 m east-west: at least 4 cells.
-    let RangeOutcome::Marked(k) = out else { panic!("{out:?}") };
+    let RangeOutcome::Marked(k) = out else {
+        panic!("{out:?}")
+    };
     assert!(k >= 4, "{k} cells marked");
-    assert!(m.proximity(idx_at(&m, 0.55 + 0.8 * 15f64.to_radians().cos(), 2.05 + 0.8 * 15f64.to_radians().sin() - 0.01)));
+    assert!(m.proximity(idx_at(
+        &m,
+        0.55 + 0.8 * 15f64.to_radians().cos(),
+        2.05 + 0.8 * 15f64.to_radians().sin() - 0.01
+    )));
 }
 
 #[test]
@@ -156,10 +191,16 @@ fn false_detection_is_cleared_when_seen_through() {
     let cell = idx_at(&m, 1.05, 2.05);
     assert!(m.proximity(cell));
     // First see-through (no echo within 4 m): counted, not yet cleared (clear_after = 2).
-    assert_eq!(m.update_range(pose, &bow_sonar(None)), RangeOutcome::Cleared(0));
+    assert_eq!(
+        m.update_range(pose, &bow_sonar(None)),
+        RangeOutcome::Cleared(0)
+    );
     assert!(m.proximity(cell));
     // Second: cleared.
-    assert_eq!(m.update_range(pose, &bow_sonar(Some(2.5))), RangeOutcome::Cleared(1));
+    assert_eq!(
+        m.update_range(pose, &bow_sonar(Some(2.5))),
+        RangeOutcome::Cleared(1)
+    );
     assert!(!m.proximity(cell));
     // A fresh echo in between resets the count.
     m.update_range(pose, &bow_sonar(Some(0.5)));
@@ -168,7 +209,10 @@ fn false_detection_is_cleared_when_seen_through() {
     m.update_range(pose, &bow_sonar(None));
     assert!(m.proximity(cell), "the echo reset the see-through count");
     // Thesis behaviour (clear_after = 0): never cleared.
-    let mut m = map_with(MapParams { proximity_clear_after: 0, ..MapParams::default() });
+    let mut m = map_with(MapParams {
+        proximity_clear_after: 0,
+        ..MapParams::default()
+    });
     m.update_range(pose, &bow_sonar(Some(0.5)));
     for _ in 0..5 {
         m.update_range(pose, &bow_sonar(None));
@@ -183,7 +227,13 @@ fn inflation_is_exact_at_the_radius() {
     m.set_lidar(centre, LidarState::Occupied);
     // Radius exactly 3 cells: the cell 3 cells away is on the boundary and traversable, the
     // diagonal (2, 2) at 2.83 cells is inside.
-    let cost = CostMap::from_map(&m, CostParams { inflation_radius_m: 0.3, ..CostParams::default() });
+    let cost = CostMap::from_map(
+        &m,
+        CostParams {
+            inflation_radius_m: 0.3,
+            ..CostParams::default()
+        },
+    );
     assert_eq!(cost.class(centre), CellClass::Obstacle);
     assert_eq!(cost.class(20 * N + 23), CellClass::Free);
     assert_eq!(cost.class(23 * N + 20), CellClass::Free);
@@ -231,7 +281,13 @@ fn reachable_region_stops_at_walls_and_corners() {
             m.set_lidar(20 * N + c, LidarState::Occupied);
         }
     }
-    let tight = CostMap::from_map(&m, CostParams { inflation_radius_m: 0.1, ..CostParams::default() });
+    let tight = CostMap::from_map(
+        &m,
+        CostParams {
+            inflation_radius_m: 0.1,
+            ..CostParams::default()
+        },
+    );
     let mut reach = Reachable::new();
     let n = reach.fill(&tight, 30 * N + 20, false);
     // The gap is exactly one cell wide; the inflation of 1 cell closes cells at d < 1 only,

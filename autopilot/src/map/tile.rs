@@ -38,7 +38,9 @@ impl OccupancyMap {
         if tile.row >= self.tiles_r || tile.col >= self.tiles_c {
             return None;
         }
-        self.tile_rev.get(tile.row * self.tiles_c + tile.col).copied()
+        self.tile_rev
+            .get(tile.row * self.tiles_c + tile.col)
+            .copied()
     }
 
     /// Tiles changed after revision `since`.

@@ -300,9 +300,16 @@ mod tests {
     use super::*;
 
     fn grid(text: &str) -> (usize, usize, Vec<bool>) {
-        let lines: Vec<&str> = text.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
+        let lines: Vec<&str> = text
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect();
         let cols = lines[0].len();
-        let cells = lines.iter().flat_map(|l| l.chars().map(|c| c == '.')).collect();
+        let cells = lines
+            .iter()
+            .flat_map(|l| l.chars().map(|c| c == '.'))
+            .collect();
         (lines.len(), cols, cells)
     }
 
@@ -323,7 +330,11 @@ mod tests {
         let (r, c, cells) = grid("..\n#.");
         let mut a = GridAstar::new(r, c);
         let s = a.search(&Passable(&cells), 0, 3).unwrap();
-        assert!((s.cost - 2.0).abs() < 1e-12, "cutting the corner would cost √2: {}", s.cost);
+        assert!(
+            (s.cost - 2.0).abs() < 1e-12,
+            "cutting the corner would cost √2: {}",
+            s.cost
+        );
     }
 
     #[test]

@@ -138,7 +138,9 @@ impl Planner {
         let s = cost
             .cell_at(from.x_m, from.y_m)
             .ok_or(PlanError::StartOutside(from.x_m, from.y_m))?;
-        let g = cost.cell_at(to.x_m, to.y_m).ok_or(PlanError::GoalOutside(to.x_m, to.y_m))?;
+        let g = cost
+            .cell_at(to.x_m, to.y_m)
+            .ok_or(PlanError::GoalOutside(to.x_m, to.y_m))?;
         if cost.class(s) == CellClass::Obstacle {
             return Err(PlanError::StartInObstacle(from.x_m, from.y_m));
         }
@@ -163,14 +165,17 @@ impl Planner {
         if self.astar.size() != (rows, cols) {
             self.astar.resize(rows, cols);
         }
-        let start_ok = StartAllowed { inner: &weights, start: s };
+        let start_ok = StartAllowed {
+            inner: &weights,
+            start: s,
+        };
         let stats = self.astar.search(&start_ok, s, g).map_err(|e| match e {
             SearchError::Unreachable | SearchError::GoalBlocked(_) => PlanError::Unreachable,
             SearchError::StartBlocked(_) => PlanError::StartInObstacle(from.x_m, from.y_m),
             SearchError::StartOutside(..) => PlanError::StartOutside(from.x_m, from.y_m),
             SearchError::GoalOutside(..) => PlanError::GoalOutside(to.x_m, to.y_m),
         })?;
-        let res = cost.geometry().resolution_m();
+        let res = cost.geometry().resolution_m;
         self.raw.clear();
         self.raw.push(PointNed::new(from.x_m, from.y_m));
         let cells = self.astar.path();
@@ -244,7 +249,8 @@ fn shortcut<W: CellWeight>(
                 let idx = r * cols + c;
                 // The end cells were accepted by the search already.
                 let end = Some(idx) == ea || Some(idx) == eb;
-                fine = end || (weights.weight(idx).is_finite() && cost.distance_m(idx) >= clearance_m);
+                fine =
+                    end || (weights.weight(idx).is_finite() && cost.distance_m(idx) >= clearance_m);
                 fine
             },
         );

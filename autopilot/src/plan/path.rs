@@ -97,7 +97,11 @@ mod tests {
 
     #[test]
     fn resample_keeps_spacing_and_ends() {
-        let poly = [PointNed::new(0.0, 0.0), PointNed::new(1.0, 0.0), PointNed::new(1.0, 0.55)];
+        let poly = [
+            PointNed::new(0.0, 0.0),
+            PointNed::new(1.0, 0.0),
+            PointNed::new(1.0, 0.55),
+        ];
         let mut out = Vec::new();
         resample(&poly, 0.1, &mut out);
         // 1.55 m at 0.1 m: points at 0, 0.1, …, 1.5 and the end at 1.55.

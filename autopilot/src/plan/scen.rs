@@ -60,7 +60,11 @@ pub enum ScenError {
 pub fn parse(text: &str) -> Result<Vec<ScenEntry>, ScenError> {
     let mut lines = text.lines().enumerate();
     match lines.next() {
-        Some((_, l)) if matches!(l.split_whitespace().collect::<Vec<_>>()[..], ["version", "1" | "1.0"]) => {}
+        Some((_, l))
+            if matches!(
+                l.split_whitespace().collect::<Vec<_>>()[..],
+                ["version", "1" | "1.0"]
+            ) => {}
         Some((_, l)) => return Err(ScenError::Version(l.to_string())),
         None => return Err(ScenError::Version(String::new())),
     }
@@ -72,9 +76,16 @@ pub fn parse(text: &str) -> Result<Vec<ScenEntry>, ScenError> {
         }
         let f: Vec<&str> = line.split('\t').collect();
         // Some files separate with spaces; accept any whitespace if tabs give the wrong count.
-        let f = if f.len() == 9 { f } else { line.split_whitespace().collect() };
+        let f = if f.len() == 9 {
+            f
+        } else {
+            line.split_whitespace().collect()
+        };
         if f.len() != 9 {
-            return Err(ScenError::Fields { line: line_no, found: f.len() });
+            return Err(ScenError::Fields {
+                line: line_no,
+                found: f.len(),
+            });
         }
         let num = |k: usize, field: &'static str| -> Result<usize, ScenError> {
             f[k].trim().parse().map_err(|_| ScenError::Number {
@@ -115,6 +126,8 @@ pub enum Verdict {
     Match {
         /// Our length.
         length: f64,
+        /// Listed length.
+        listed: f64,
     },
     /// Found a path of a different length (or none where one is listed).
     Mismatch {
@@ -135,12 +148,21 @@ pub enum Verdict {
 pub const TOLERANCE: f64 = 1e-3;
 
 /// Runs one query on a `width × height` passable mask (row-major, row 0 on top).
-pub fn solve(astar: &mut GridAstar, passable: &[bool], width: usize, height: usize, e: &ScenEntry) -> Verdict {
+pub fn solve(
+    astar: &mut GridAstar,
+    passable: &[bool],
+    width: usize,
+    height: usize,
+    e: &ScenEntry,
+) -> Verdict {
     if astar.size() != (height, width) {
         astar.resize(height, width);
     }
     if e.start.0 >= width || e.goal.0 >= width || e.start.1 >= height || e.goal.1 >= height {
-        return Verdict::BadQuery(SearchError::StartOutside(e.start.1 * width + e.start.0, width * height));
+        return Verdict::BadQuery(SearchError::StartOutside(
+            e.start.1 * width + e.start.0,
+            width * height,
+        ));
     }
     let s = e.start.1 * width + e.start.0;
     let g = e.goal.1 * width + e.goal.0;
@@ -148,11 +170,83 @@ pub fn solve(astar: &mut GridAstar, passable: &[bool], width: usize, height: usi
         return Verdict::Trivial;
     }
     match astar.search(&Passable(passable), s, g) {
-        Ok(st) if e.optimal > 0.0 && (st.cost - e.optimal).abs() <= TOLERANCE => Verdict::Match { length: st.cost },
-        Ok(st) => Verdict::Mismatch { length: Some(st.cost), listed: e.optimal },
+        Ok(st) if e.optimal > 0.0 && (st.cost - e.optimal).abs() <= TOLERANCE => Verdict::Match {
+            length: st.cost,
+            listed: e.optimal,
+        },
+        Ok(st) => Verdict::Mismatch {
+            length: Some(st.cost),
+            listed: e.optimal,
+        },
         Err(SearchError::Unreachable) if e.optimal == 0.0 => Verdict::Unreachable,
-        Err(SearchError::Unreachable) => Verdict::Mismatch { length: None, listed: e.optimal },
+        Err(SearchError::Unreachable) => Verdict::Mismatch {
+            length: None,
+            listed: e.optimal,
+        },
         Err(err) => Verdict::BadQuery(err),
+    }
+}
+
+/// Tally of a scenario run (the CLI's JSON line).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct Summary {
+    /// Entries run.
+    pub queries: usize,
+    /// Entries whose length matched.
+    pub solved: usize,
+    /// Entries whose length did not match (or that found no path where one is listed).
+    pub mismatches: usize,
+    /// Largest |our length − listed| over the entries with a path on both sides.
+    pub max_abs_error: f64,
+    /// Median time per query [µs] (of the times passed to [`Summary::add`]).
+    pub median_us: f64,
+    /// 99th percentile time per query [µs].
+    pub p99_us: f64,
+    /// Entries listed with length 0 and start = goal.
+    pub trivial: usize,
+    /// Entries listed with length 0 that have no path (we agree).
+    pub unreachable: usize,
+    /// Entries that do not fit the map (outside or blocked start/goal).
+    pub bad_queries: usize,
+    #[serde(skip)]
+    times_us: Vec<f64>,
+}
+
+impl Summary {
+    /// Counts one verdict and its run time [µs].
+    pub fn add(&mut self, v: &Verdict, time_us: f64) {
+        self.queries += 1;
+        self.times_us.push(time_us);
+        match *v {
+            Verdict::Match { length, listed } => {
+                self.solved += 1;
+                self.max_abs_error = self.max_abs_error.max((length - listed).abs());
+            }
+            Verdict::Mismatch { length, listed } => {
+                self.mismatches += 1;
+                if let Some(l) = length {
+                    self.max_abs_error = self.max_abs_error.max((l - listed).abs());
+                }
+            }
+            Verdict::Trivial => self.trivial += 1,
+            Verdict::Unreachable => self.unreachable += 1,
+            Verdict::BadQuery(_) => self.bad_queries += 1,
+        }
+    }
+
+    /// Fills the median and 99th percentile from the recorded times.
+    pub fn finish(&mut self) {
+        let mut t = self.times_us.clone();
+        t.sort_by(f64::total_cmp);
+        let pick = |q: f64| {
+            if t.is_empty() {
+                0.0
+            } else {
+                t[((t.len() - 1) as f64 * q).round() as usize]
+            }
+        };
+        self.median_us = pick(0.5);
+        self.p99_us = pick(0.99);
     }
 }
 
@@ -169,12 +263,22 @@ mod tests {
         assert_eq!(v[1].goal, (4, 12));
         assert!((v[1].optimal - 3.41421).abs() < 1e-12);
         assert!(matches!(parse("version 2\n"), Err(ScenError::Version(_))));
-        assert_eq!(parse("version 1\n0\ta\t1\n"), Err(ScenError::Fields { line: 2, found: 3 }));
+        assert_eq!(
+            parse("version 1\n0\ta\t1\n"),
+            Err(ScenError::Fields { line: 2, found: 3 })
+        );
         assert!(matches!(
             parse("version 1\n0\ta\t4\t4\t1\tx\t1\t1\t1\n"),
-            Err(ScenError::Number { line: 2, field: "start y", .. })
+            Err(ScenError::Number {
+                line: 2,
+                field: "start y",
+                ..
+            })
         ));
-        assert!(matches!(parse("version 1\n0\ta\t4\t4\t1\t1\t1\t1\tNaN\n"), Err(ScenError::Number { .. })));
+        assert!(matches!(
+            parse("version 1\n0\ta\t4\t4\t1\t1\t1\t1\tNaN\n"),
+            Err(ScenError::Number { .. })
+        ));
     }
 
     #[test]
@@ -182,12 +286,41 @@ mod tests {
         // 3×2: ". # ." / ". # ." — left and right halves disconnected.
         let pass = [true, false, true, true, false, true];
         let mut a = GridAstar::new(2, 3);
-        let e = |s, g, opt| ScenEntry { bucket: 0, map: "m".into(), width: 3, height: 2, start: s, goal: g, optimal: opt };
-        assert_eq!(solve(&mut a, &pass, 3, 2, &e((0, 0), (0, 1), 1.0)), Verdict::Match { length: 1.0 });
-        assert_eq!(solve(&mut a, &pass, 3, 2, &e((0, 0), (0, 0), 0.0)), Verdict::Trivial);
-        assert_eq!(solve(&mut a, &pass, 3, 2, &e((0, 0), (2, 0), 0.0)), Verdict::Unreachable);
-        assert!(matches!(solve(&mut a, &pass, 3, 2, &e((0, 0), (0, 1), 2.0)), Verdict::Mismatch { .. }));
-        assert!(matches!(solve(&mut a, &pass, 3, 2, &e((0, 0), (2, 1), 3.0)), Verdict::Mismatch { length: None, .. }));
-        assert!(matches!(solve(&mut a, &pass, 3, 2, &e((1, 0), (0, 0), 1.0)), Verdict::BadQuery(_)));
+        let e = |s, g, opt| ScenEntry {
+            bucket: 0,
+            map: "m".into(),
+            width: 3,
+            height: 2,
+            start: s,
+            goal: g,
+            optimal: opt,
+        };
+        assert_eq!(
+            solve(&mut a, &pass, 3, 2, &e((0, 0), (0, 1), 1.0)),
+            Verdict::Match {
+                length: 1.0,
+                listed: 1.0
+            }
+        );
+        assert_eq!(
+            solve(&mut a, &pass, 3, 2, &e((0, 0), (0, 0), 0.0)),
+            Verdict::Trivial
+        );
+        assert_eq!(
+            solve(&mut a, &pass, 3, 2, &e((0, 0), (2, 0), 0.0)),
+            Verdict::Unreachable
+        );
+        assert!(matches!(
+            solve(&mut a, &pass, 3, 2, &e((0, 0), (0, 1), 2.0)),
+            Verdict::Mismatch { .. }
+        ));
+        assert!(matches!(
+            solve(&mut a, &pass, 3, 2, &e((0, 0), (2, 1), 3.0)),
+            Verdict::Mismatch { length: None, .. }
+        ));
+        assert!(matches!(
+            solve(&mut a, &pass, 3, 2, &e((1, 0), (0, 0), 1.0)),
+            Verdict::BadQuery(_)
+        ));
     }
 }

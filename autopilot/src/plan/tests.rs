@@ -2,12 +2,14 @@
 
 use super::*;
 use crate::frames::PoseNed;
-use crate::map::{CellClass, CostMap, CostParams, GridGeometry, LidarState, MapParams, OccupancyMap};
+use crate::map::{
+    CellClass, CostMap, CostParams, GridGeometry, LidarState, MapParams, OccupancyMap,
+};
 
 const N: usize = 60;
 
 fn geometry() -> GridGeometry {
-    GridGeometry { rows: N, cols: N, resolution_m: 0.1, origin_x_m: 0.0, origin_y_m: 0.0 }
+    GridGeometry::new(N, N, 0.1, [0.0, 0.0])
 }
 
 /// A free 6 m × 6 m map with a wall along column 30 from row 10 to the bottom.
@@ -28,7 +30,10 @@ fn min_clearance(cost: &CostMap, path: &Path) -> f64 {
     for w in path.points.windows(2) {
         for k in 0..=10 {
             let t = f64::from(k) / 10.0;
-            let (x, y) = (w[0].x_m + t * (w[1].x_m - w[0].x_m), w[0].y_m + t * (w[1].y_m - w[0].y_m));
+            let (x, y) = (
+                w[0].x_m + t * (w[1].x_m - w[0].x_m),
+                w[0].y_m + t * (w[1].y_m - w[0].y_m),
+            );
             min = min.min(cost.distance_m(cost.cell_at(x, y).unwrap()));
         }
     }
@@ -47,13 +52,23 @@ fn plans_around_the_wall_outside_the_inflation() {
     assert_eq!(path.points[0], PointNed::new(0.5, 1.0));
     assert_eq!(*path.points.last().unwrap(), to);
     for w in path.points.windows(2) {
-        assert!(w[0].distance_m(w[1]) <= 0.1 + 1e-9, "spacing ≤ 0.1 m (1e-9 m tolerance)");
+        assert!(
+            w[0].distance_m(w[1]) <= 0.1 + 1e-9,
+            "spacing ≤ 0.1 m (1e-9 m tolerance)"
+        );
     }
     let clearance = min_clearance(&cost, &path);
-    assert!(clearance >= cost.params().inflation_radius_m - 1e-9, "clearance {clearance} m");
+    assert!(
+        clearance >= cost.params().inflation_radius_m - 1e-9,
+        "clearance {clearance} m"
+    );
     // It must go north past the wall's end at x ≈ 5.0 m.
     assert!(path.points.iter().any(|q| q.x_m > 4.9));
-    assert!(path.length_m > 9.0 && path.length_m < 14.0, "{}", path.length_m);
+    assert!(
+        path.length_m > 9.0 && path.length_m < 14.0,
+        "{}",
+        path.length_m
+    );
     assert!(!path.through_unknown);
 }
 
@@ -63,22 +78,37 @@ fn typed_errors() {
     let cost = CostMap::from_map(&m, CostParams::default());
     let mut p = Planner::new(PlannerParams::default());
     let pose = PoseNed::new(0.5, 1.0, 0.0);
-    assert_eq!(p.plan(&cost, pose, PointNed::new(-1.0, 1.0)), Err(PlanError::GoalOutside(-1.0, 1.0)));
+    assert_eq!(
+        p.plan(&cost, pose, PointNed::new(-1.0, 1.0)),
+        Err(PlanError::GoalOutside(-1.0, 1.0))
+    );
     assert_eq!(
         p.plan(&cost, PoseNed::new(7.0, 1.0, 0.0), PointNed::new(1.0, 1.0)),
         Err(PlanError::StartOutside(7.0, 1.0))
     );
     // Column 30 covers y ∈ [3.0, 3.1).
-    assert!(matches!(p.plan(&cost, pose, PointNed::new(0.5, 3.05)), Err(PlanError::GoalInObstacle(..))));
-    assert!(matches!(p.plan(&cost, PoseNed::new(0.5, 3.05, 0.0), PointNed::new(0.5, 1.0)), Err(PlanError::StartInObstacle(..))));
-    assert_eq!(p.plan(&cost, pose, PointNed::new(f64::NAN, 1.0)), Err(PlanError::NonFinite));
+    assert!(matches!(
+        p.plan(&cost, pose, PointNed::new(0.5, 3.05)),
+        Err(PlanError::GoalInObstacle(..))
+    ));
+    assert!(matches!(
+        p.plan(&cost, PoseNed::new(0.5, 3.05, 0.0), PointNed::new(0.5, 1.0)),
+        Err(PlanError::StartInObstacle(..))
+    ));
+    assert_eq!(
+        p.plan(&cost, pose, PointNed::new(f64::NAN, 1.0)),
+        Err(PlanError::NonFinite)
+    );
     // Close the gap at the top: unreachable.
     let mut m = walled();
     for r in 0..10 {
         m.set_lidar(r * N + 30, LidarState::Occupied);
     }
     let cost = CostMap::from_map(&m, CostParams::default());
-    assert_eq!(p.plan(&cost, pose, PointNed::new(0.5, 5.0)), Err(PlanError::Unreachable));
+    assert_eq!(
+        p.plan(&cost, pose, PointNed::new(0.5, 5.0)),
+        Err(PlanError::Unreachable)
+    );
 }
 
 #[test]
@@ -94,7 +124,10 @@ fn unknown_water_only_for_unknown_goals() {
     let mut p = Planner::new(PlannerParams::default());
     let pose = PoseNed::new(0.5, 1.0, 0.0);
     let goal = PointNed::new(0.5, 5.0);
-    assert_eq!(cost.class(cost.cell_at(goal.x_m, goal.y_m).unwrap()), CellClass::Unknown);
+    assert_eq!(
+        cost.class(cost.cell_at(goal.x_m, goal.y_m).unwrap()),
+        CellClass::Unknown
+    );
     let path = p.plan(&cost, pose, goal).unwrap();
     assert!(path.through_unknown);
     // A known goal beyond unknown water is unreachable through known cells only.
@@ -109,7 +142,10 @@ fn start_inside_the_inflation_can_leave_it() {
     let cost = CostMap::from_map(&m, CostParams::default());
     // 0.15 m west of the wall face: inside the 0.324 m inflation.
     let from = PoseNed::new(2.0, 2.85, 0.0);
-    assert_eq!(cost.class(cost.cell_at(from.x_m, from.y_m).unwrap()), CellClass::Inflated);
+    assert_eq!(
+        cost.class(cost.cell_at(from.x_m, from.y_m).unwrap()),
+        CellClass::Inflated
+    );
     let mut p = Planner::new(PlannerParams::default());
     let path = p.plan(&cost, from, PointNed::new(2.0, 1.0)).unwrap();
     assert!((path.length_m - 1.85).abs() < 0.05, "{}", path.length_m);
@@ -121,9 +157,18 @@ fn search_cost_is_optimal_for_the_weights() {
     // same weights gives the same value (tolerance 1e-9 m).
     let m = walled();
     let cost = CostMap::from_map(&m, CostParams::default());
-    let mut p = Planner::new(PlannerParams { shortcut: false, ..PlannerParams::default() });
-    let path = p.plan(&cost, PoseNed::new(0.5, 1.0, 0.0), PointNed::new(0.5, 5.0)).unwrap();
-    let want = dijkstra(&cost, cost.cell_at(0.5, 1.0).unwrap(), cost.cell_at(0.5, 5.0).unwrap());
+    let mut p = Planner::new(PlannerParams {
+        shortcut: false,
+        ..PlannerParams::default()
+    });
+    let path = p
+        .plan(&cost, PoseNed::new(0.5, 1.0, 0.0), PointNed::new(0.5, 5.0))
+        .unwrap();
+    let want = dijkstra(
+        &cost,
+        cost.cell_at(0.5, 1.0).unwrap(),
+        cost.cell_at(0.5, 5.0).unwrap(),
+    );
     assert!((path.cost - want).abs() < 1e-9, "{} vs {}", path.cost, want);
 }
 
@@ -135,10 +180,22 @@ fn dijkstra(cost: &CostMap, s: usize, g: usize) -> f64 {
     let mut d = vec![f64::INFINITY; N * N];
     let mut done = vec![false; N * N];
     d[s] = 0.0;
-    while let Some(u) = (0..N * N).filter(|&i| !done[i] && d[i].is_finite()).min_by(|&a, &b| d[a].total_cmp(&d[b])) {
+    while let Some(u) = (0..N * N)
+        .filter(|&i| !done[i] && d[i].is_finite())
+        .min_by(|&a, &b| d[a].total_cmp(&d[b]))
+    {
         done[u] = true;
         let (r, c) = ((u / N) as isize, (u % N) as isize);
-        for (dr, dc) in [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)] {
+        for (dr, dc) in [
+            (-1, -1),
+            (-1, 0),
+            (-1, 1),
+            (0, -1),
+            (0, 1),
+            (1, -1),
+            (1, 0),
+            (1, 1),
+        ] {
             let (nr, nc) = (r + dr, c + dc);
             if nr < 0 || nc < 0 || nr >= N as isize || nc >= N as isize {
                 continue;
@@ -147,10 +204,18 @@ fn dijkstra(cost: &CostMap, s: usize, g: usize) -> f64 {
             if !w(v).is_finite() {
                 continue;
             }
-            if dr != 0 && dc != 0 && (!w((r + dr) as usize * N + c as usize).is_finite() || !w(r as usize * N + (c + dc) as usize).is_finite()) {
+            if dr != 0
+                && dc != 0
+                && (!w((r + dr) as usize * N + c as usize).is_finite()
+                    || !w(r as usize * N + (c + dc) as usize).is_finite())
+            {
                 continue;
             }
-            let step = if dr != 0 && dc != 0 { std::f64::consts::SQRT_2 } else { 1.0 };
+            let step = if dr != 0 && dc != 0 {
+                std::f64::consts::SQRT_2
+            } else {
+                1.0
+            };
             let nd = d[u] + step * 0.5 * (w(u) + w(v)) * 0.1;
             if nd < d[v] {
                 d[v] = nd;
