@@ -209,3 +209,104 @@ impl SequenceTracker {
         self.received
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mav_dialect::saucer::{MavMessage, BOAT_THRUSTER_COMMAND_DATA};
+
+    fn frame(seq: u16) -> Vec<u8> {
+        let msg = MavMessage::BOAT_THRUSTER_COMMAND(BOAT_THRUSTER_COMMAND_DATA {
+            thrust: [0.5, -0.25, 0.0],
+            angle: [0.0, 1.0, -1.0],
+            seq,
+            target_system: 1,
+            target_component: 158,
+            armed: 1,
+        });
+        let mut buf = [0u8; 280];
+        let n = encode(
+            MavHeader {
+                system_id: 1,
+                component_id: 1,
+                sequence: seq as u8,
+            },
+            &msg,
+            &mut buf,
+        )
+        .unwrap();
+        buf[..n].to_vec()
+    }
+
+    fn feed(f: &mut Framer, bytes: &[u8]) -> Vec<MavMessage> {
+        let mut out = Vec::new();
+        for &b in bytes {
+            let mut next = f.push::<MavMessage>(b);
+            while let Some(raw) = next {
+                out.push(decode::<MavMessage>(&raw).unwrap().1);
+                next = f.drain::<MavMessage>();
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn header_layout_is_mavlink_2() {
+        let b = frame(7);
+        // STX, len, incompat, compat, seq, sys, comp, msgid 53002 = 0x00CF0A LE.
+        assert_eq!(&b[..10], &[0xFD, b[1], 0, 0, 7, 1, 1, 0x0A, 0xCF, 0x00]);
+        assert_eq!(b.len(), 12 + usize::from(b[1]));
+    }
+
+    #[test]
+    fn split_frames_reassemble_and_garbage_is_skipped() {
+        let mut stream = vec![0x00, 0x42];
+        for s in 0..5 {
+            stream.extend(frame(s));
+        }
+        // A truncated frame (marker inside) followed by a good one.
+        let cut = frame(99);
+        stream.extend(&cut[..9]);
+        stream.extend(frame(5));
+        let mut f = Framer::new();
+        let mut got = Vec::new();
+        for chunk in stream.chunks(3) {
+            got.extend(feed(&mut f, chunk));
+        }
+        let seqs: Vec<u16> = got
+            .iter()
+            .map(|m| match m {
+                MavMessage::BOAT_THRUSTER_COMMAND(c) => c.seq,
+                m => panic!("{m:?}"),
+            })
+            .collect();
+        assert_eq!(seqs, [0, 1, 2, 3, 4, 5]);
+        let s = f.stats();
+        assert_eq!(s.frames, 6);
+        assert!(s.bad_crc >= 1 && s.garbage_bytes >= 2, "{s:?}");
+    }
+
+    #[test]
+    fn a_flipped_bit_is_a_crc_error() {
+        let mut b = frame(3);
+        b[15] ^= 0x10;
+        let mut f = Framer::new();
+        assert!(feed(&mut f, &b).is_empty());
+        assert_eq!(f.stats().bad_crc, 1);
+        // Reset mid-frame counts a truncation.
+        feed(&mut f, &frame(4)[..5]);
+        f.reset();
+        assert_eq!(f.stats().truncated, 1);
+        assert_eq!(feed(&mut f, &frame(5)).len(), 1);
+    }
+
+    #[test]
+    fn sequence_tracker_counts_gaps_across_wrap() {
+        let mut t = SequenceTracker::default();
+        for s in [250u8, 251, 253, 254, 255, 0, 1] {
+            t.record(s);
+        }
+        assert_eq!(t.lost(), 1);
+        assert_eq!(t.received(), 7);
+    }
+}

@@ -11,7 +11,7 @@
 //! whenever the board may have seen an echo edge; the echo width resolution is the polling
 //! interval (a board using pin-change interrupts polls on every edge).
 
-use embedded_hal::digital::{InputPin, OutputPin};
+pub use embedded_hal::digital::{InputPin, OutputPin};
 
 /// Ranging parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -27,9 +27,11 @@
 
 pub mod battery;
 pub mod board;
+pub mod boat;
 pub mod command;
 pub mod framing;
 pub mod hcsr04;
+pub mod link;
 pub mod pulse;
 pub mod rpm;
 pub mod time;
