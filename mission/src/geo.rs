@@ -3,12 +3,12 @@
 
 use serde::{Deserialize, Serialize};
 
-/// A horizontal point in the local NED frame [m].
+/// A horizontal point in the local NED frame (m).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct PointNed {
-    /// North of the origin [m].
+    /// North of the origin (m).
     pub north_m: f64,
-    /// East of the origin [m].
+    /// East of the origin (m).
     pub east_m: f64,
 }
 
@@ -22,7 +22,7 @@ impl PointNed {
 
 /// Converts WGS84 positions of global items to the local NED frame.
 pub trait GeoFrame {
-    /// The local point of latitude / longitude [rad]; `None` if it cannot be placed (e.g. too
+    /// The local point of latitude / longitude (rad); `None` if it cannot be placed (e.g. too
     /// far from the origin for the approximation).
     fn to_ned(&self, lat_rad: f64, lon_rad: f64) -> Option<PointNed>;
 }
@@ -31,13 +31,13 @@ pub trait GeoFrame {
 /// scale (error grows with the square of the distance; < 1 cm within 1 km).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FlatEarth {
-    /// Latitude of the local origin [rad].
+    /// Latitude of the local origin (rad).
     pub origin_lat_rad: f64,
-    /// Longitude of the local origin [rad].
+    /// Longitude of the local origin (rad).
     pub origin_lon_rad: f64,
 }
 
-/// WGS84 equatorial radius [m].
+/// WGS84 equatorial radius (m).
 const EARTH_RADIUS_M: f64 = 6_378_137.0;
 /// Beyond this distance from the origin the flat-earth error exceeds a few metres.
 const MAX_RANGE_M: f64 = 50_000.0;
@@ -52,7 +52,7 @@ impl FlatEarth {
         }
     }
 
-    /// Latitude / longitude [rad] of a local point (the inverse of [`GeoFrame::to_ned`]).
+    /// Latitude / longitude (rad) of a local point (the inverse of [`GeoFrame::to_ned`]).
     #[must_use]
     pub fn to_geodetic(&self, p: PointNed) -> (f64, f64) {
         let lat = self.origin_lat_rad + p.north_m / EARTH_RADIUS_M;

@@ -20,24 +20,24 @@ pub enum GlobalFrame {
 /// Where a positional item is.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Position {
-    /// WGS84 latitude / longitude [rad] and altitude [m] (ignored by a boat, kept for the reply).
+    /// WGS84 latitude / longitude (rad) and altitude (m) (ignored by a boat, kept for the reply).
     Global {
-        /// Latitude [rad].
+        /// Latitude (rad).
         lat_rad: f64,
-        /// Longitude [rad].
+        /// Longitude (rad).
         lon_rad: f64,
-        /// Altitude [m], AMSL or relative to home by `frame`.
+        /// Altitude (m), AMSL or relative to home by `frame`.
         alt_m: f64,
         /// The frame it arrived in.
         frame: GlobalFrame,
     },
-    /// MAV_FRAME_LOCAL_NED (1) relative to the local origin [m].
+    /// MAV_FRAME_LOCAL_NED (1) relative to the local origin (m).
     LocalNed {
-        /// North [m].
+        /// North (m).
         north_m: f64,
-        /// East [m].
+        /// East (m).
         east_m: f64,
-        /// Down [m].
+        /// Down (m).
         down_m: f64,
     },
 }
@@ -90,13 +90,13 @@ impl DockSide {
 pub struct Waypoint {
     /// Where.
     pub position: Position,
-    /// param1: hold time at the waypoint [s].
+    /// param1: hold time at the waypoint (s).
     pub hold_s: f64,
-    /// param2: acceptance radius [m] (0 = the vehicle's default).
+    /// param2: acceptance radius (m) (0 = the vehicle's default).
     pub acceptance_radius_m: f64,
-    /// param3: pass radius [m] (0 = pass through).
+    /// param3: pass radius (m) (0 = pass through).
     pub pass_radius_m: f64,
-    /// param4: heading at the waypoint [rad]; `None` (NaN on the wire) = free.
+    /// param4: heading at the waypoint (rad); `None` (NaN on the wire) = free.
     pub yaw_rad: Option<f64>,
 }
 
@@ -107,11 +107,12 @@ pub struct Dock {
     pub position: Position,
     /// param1: the side towards the quay; `None` (0) = dock by heading.
     pub side: Option<DockSide>,
-    /// param4: berth heading [rad]; required when `side` is `None`, else `None` = from the quay.
+    /// param4: berth heading (rad); required when `side` is `None`. With a side the heading
+    /// follows the quay face and this is kept only so a download returns what was uploaded.
     pub yaw_rad: Option<f64>,
-    /// param2: straight final approach length [m]; `None` (NaN) or 0 = the configured default.
+    /// param2: straight final approach length (m); `None` (NaN) or 0 = the configured default.
     pub approach_distance_m: Option<f64>,
-    /// param3: speed over the final approach [m/s]; `None` (NaN) or 0 = the configured default.
+    /// param3: speed over the final approach (m/s); `None` (NaN) or 0 = the configured default.
     pub final_speed_mps: Option<f64>,
 }
 
@@ -146,7 +147,7 @@ pub enum Item {
     Takeoff {
         /// Where to go after leaving the berth (`None` in MAV_FRAME_MISSION).
         position: Option<Position>,
-        /// param4 heading [rad]; `None` = free.
+        /// param4 heading (rad); `None` = free.
         yaw_rad: Option<f64>,
     },
     /// Go home (MAV_CMD_NAV_RETURN_TO_LAUNCH).
@@ -155,14 +156,14 @@ pub enum Item {
     SpeedChange {
         /// param1: MAVLink SPEED_TYPE (0 airspeed, 1 ground speed, …), kept as sent.
         speed_type: u8,
-        /// param2 [m/s].
+        /// param2 (m/s).
         speed_mps: Setting,
-        /// param3 [%].
+        /// param3 (%).
         throttle_pct: Setting,
     },
     /// Wait.
     Delay {
-        /// param1 [s].
+        /// param1 (s).
         delay_s: f64,
         /// Which command.
         kind: DelayKind,
@@ -189,7 +190,7 @@ pub enum Item {
     FenceCircle {
         /// Inclusion or exclusion.
         inclusion: bool,
-        /// param1 [m].
+        /// param1 (m).
         radius_m: f64,
         /// param2: inclusion group (0 for exclusion circles).
         group: u8,

@@ -32,12 +32,19 @@
 //! assert_eq!(server.plan(MissionType::Mission).items.len(), 1);
 //! // The daemon then sleeps until `server.poll_at()` and calls `server.poll(now)`.
 //! ```
+//!
+//! Modules: [`wire`] (messages, MAV_MISSION_RESULT, ids), [`item`] (SI items), [`codec`]
+//! (MISSION_ITEM_INT ⇄ item), [`validate`] ([`MapQuery`], [`Validator`]), [`machine`] /
+//! [`server`] (the protocol), [`plan`], [`persist`] (atomic save / typed load), [`file`](mod@file) (QGC
+//! `.plan` and `QGC WPL 110`), [`geo`] (local NED, flat earth). Every refusal is a
+//! [`Rejection`]: the MISSION_ACK result and the words for STATUSTEXT.
 
 pub mod codec;
 pub mod file;
 pub mod geo;
 pub mod item;
 pub mod machine;
+pub mod output;
 pub mod persist;
 pub mod plan;
 pub mod rejection;
@@ -47,7 +54,8 @@ pub mod wire;
 
 pub use geo::{FlatEarth, GeoFrame, PointNed};
 pub use item::{DelayKind, Dock, DockSide, GlobalFrame, Item, Position, Setting, Waypoint};
-pub use machine::{Machine, Output, ProtocolConfig, Severity, Stats};
+pub use machine::{Machine, ProtocolConfig};
+pub use output::{Output, Severity, Stats};
 pub use plan::{Plan, Plans};
 pub use rejection::Rejection;
 pub use server::Server;

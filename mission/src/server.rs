@@ -1,7 +1,8 @@
 //! The three plans' machines behind one entry point: routes each message by its `mission_type`,
 //! clears all three for MAV_MISSION_TYPE_ALL, and merges deadlines.
 
-use crate::machine::{Machine, Output, ProtocolConfig, Severity, Stats};
+use crate::machine::{Machine, ProtocolConfig};
+use crate::output::{Output, Severity, Stats};
 use crate::plan::{Plan, Plans};
 use crate::validate::Validator;
 use crate::wire::{Ack, Incoming, MissionResult, MissionType, Outgoing, Peer};

@@ -35,7 +35,7 @@ pub trait MapQuery {
     fn contains(&self, p: PointNed) -> bool;
     /// `p` is free for the planner: not inside an obstacle or its inflation.
     fn traversable(&self, p: PointNed) -> bool;
-    /// Distance [m] from the hull outline, placed at `p` with `heading_rad`, to the nearest
+    /// Distance (m) from the hull outline, placed at `p` with `heading_rad`, to the nearest
     /// obstacle (negative if they overlap). A berth is valid when this is ≥ the dock margin even
     /// if `p` lies inside the planner's inflation.
     fn hull_clearance_m(&self, p: PointNed, heading_rad: f64) -> f64;
@@ -49,11 +49,11 @@ pub trait MapQuery {
 /// Validation settings (daemon parameters).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ValidationConfig {
-    /// Clearance the hull must keep at a berth [m] (default 0.1).
+    /// Clearance the hull must keep at a berth (m) (default 0.1).
     pub dock_margin_m: f64,
     /// A final waypoint with a finite yaw is a dock (default on).
     pub last_waypoint_with_yaw_is_dock: bool,
-    /// How far from a side-dock berth a quay face may be [m] (default 1.0).
+    /// How far from a side-dock berth a quay face may be (m) (default 1.0).
     pub quay_search_m: f64,
     /// Most items a plan may hold; a larger MISSION_COUNT gets MAV_MISSION_NO_SPACE (default 1000).
     pub max_items: u16,
@@ -222,14 +222,11 @@ impl<'a> Validator<'a> {
         p: PointNed,
         d: &crate::item::Dock,
     ) -> Result<(), Rejection> {
-        let heading = match (d.yaw_rad, d.side) {
-            (Some(yaw), side) => {
-                if let Some(side) = side {
-                    self.quay(map, p, side)?;
-                }
-                yaw
-            }
-            (None, Some(side)) => side.heading_for_quay(self.quay(map, p, side)?.normal_rad),
+        // With a side the berth heading follows the quay face (the dialect's param4 is then
+        // ignored, though kept for the download); by heading it is param4.
+        let heading = match (d.side, d.yaw_rad) {
+            (Some(side), _) => side.heading_for_quay(self.quay(map, p, side)?.normal_rad),
+            (None, Some(yaw)) => yaw,
             // `codec::decode` refuses a dock with neither; keep a clear word anyway.
             (None, None) => {
                 return Err(Rejection::new(

@@ -8,37 +8,37 @@ use serde::{Deserialize, Serialize};
 
 /// MAVLink command ids (`MAV_CMD`) the mission crate understands.
 pub mod cmd {
-    /// MAV_CMD_NAV_WAYPOINT: param1 hold [s], param2 acceptance radius [m], param3 pass radius
-    /// [m], param4 yaw [deg] (NaN = free).
+    /// MAV_CMD_NAV_WAYPOINT: param1 hold (s), param2 acceptance radius (m), param3 pass radius
+    /// (m), param4 yaw (deg) (NaN = free).
     pub const NAV_WAYPOINT: u16 = 16;
     /// MAV_CMD_NAV_RETURN_TO_LAUNCH.
     pub const NAV_RETURN_TO_LAUNCH: u16 = 20;
     /// MAV_CMD_NAV_TAKEOFF (for a boat: leave the berth).
     pub const NAV_TAKEOFF: u16 = 22;
-    /// MAV_CMD_NAV_DELAY: param1 delay [s] (-1 = time of day, not supported).
+    /// MAV_CMD_NAV_DELAY: param1 delay (s) (-1 = time of day, not supported).
     pub const NAV_DELAY: u16 = 93;
-    /// MAV_CMD_CONDITION_DELAY: param1 delay [s].
+    /// MAV_CMD_CONDITION_DELAY: param1 delay (s).
     pub const CONDITION_DELAY: u16 = 112;
     /// MAV_CMD_DO_JUMP: param1 target seq, param2 repeat count (-1 = forever).
     pub const DO_JUMP: u16 = 177;
-    /// MAV_CMD_DO_CHANGE_SPEED: param1 speed type, param2 speed [m/s], param3 throttle [%].
+    /// MAV_CMD_DO_CHANGE_SPEED: param1 speed type, param2 speed (m/s), param3 throttle (%).
     pub const DO_CHANGE_SPEED: u16 = 178;
     /// MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION: param1 vertex count, param2 group.
     pub const NAV_FENCE_POLYGON_VERTEX_INCLUSION: u16 = 5001;
     /// MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION: param1 vertex count.
     pub const NAV_FENCE_POLYGON_VERTEX_EXCLUSION: u16 = 5002;
-    /// MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION: param1 radius [m], param2 group.
+    /// MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION: param1 radius (m), param2 group.
     pub const NAV_FENCE_CIRCLE_INCLUSION: u16 = 5003;
-    /// MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION: param1 radius [m].
+    /// MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION: param1 radius (m).
     pub const NAV_FENCE_CIRCLE_EXCLUSION: u16 = 5004;
     /// MAV_CMD_NAV_RALLY_POINT.
     pub const NAV_RALLY_POINT: u16 = 5100;
-    /// Our dialect's dock command (`MAV_CMD_NAV_DOCK`): param1 side (0 = by heading, 1 bow,
-    /// 2 stern, 3 port, 4 starboard), param2 approach distance [m] (NaN = default), param3 final
-    /// speed [m/s] (NaN = default), param4 berth heading [deg] (NaN = from the quay), x/y/z the
+    /// Our dialect's dock command (`MAV_CMD_SAUCER_NAV_DOCK` in `saucer.xml`): param1 side
+    /// (0 = by heading, 1 bow, 2 stern, 3 port, 4 starboard), param2 approach distance (m)
+    /// (0 / NaN = default), param3 final speed (m/s) (0 / NaN = default), param4 berth heading
+    /// (deg) (used when param1 = 0; with a side the heading follows the quay), x / y / z the
     /// berth. 45 100 is unused by common.xml, development.xml and ardupilotmega.xml of mavlink
-    /// 0.21 (ardupilotmega uses 42 000–43 005, AVSSUAS and storm32 60 002–60 072); the dialect XML
-    /// must use this same value.
+    /// 0.21 (ardupilotmega uses 42 000–43 005, AVSSUAS and storm32 60 002–60 072).
     pub const NAV_DOCK: u16 = 45_100;
 }
 
@@ -47,15 +47,15 @@ pub mod frame {
     /// MAV_FRAME_GLOBAL: in MISSION_ITEM_INT treated like GLOBAL_INT (degE7, AMSL), as MAVProxy
     /// and Mission Planner files use it.
     pub const GLOBAL: u8 = 0;
-    /// MAV_FRAME_LOCAL_NED: x north, y east in `m * 1e4`, z down [m].
+    /// MAV_FRAME_LOCAL_NED: x north, y east in `m * 1e4`, z down (m).
     pub const LOCAL_NED: u8 = 1;
     /// MAV_FRAME_MISSION: not a coordinate frame (non-positional commands).
     pub const MISSION: u8 = 2;
     /// MAV_FRAME_GLOBAL_RELATIVE_ALT: in MISSION_ITEM_INT treated like GLOBAL_RELATIVE_ALT_INT.
     pub const GLOBAL_RELATIVE_ALT: u8 = 3;
-    /// MAV_FRAME_GLOBAL_INT: degE7, altitude AMSL [m].
+    /// MAV_FRAME_GLOBAL_INT: degE7, altitude AMSL (m).
     pub const GLOBAL_INT: u8 = 5;
-    /// MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: degE7, altitude above home [m].
+    /// MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: degE7, altitude above home (m).
     pub const GLOBAL_RELATIVE_ALT_INT: u8 = 6;
 }
 

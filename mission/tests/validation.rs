@@ -209,8 +209,8 @@ fn berth_15_cm_off_the_quay_is_valid_inside_the_inflation() {
     // Hull edge 0.15 m from the quay face: centre at 10 - 0.3 - 0.15 = 9.55 m east, which is
     // inside the 0.5 m inflation band.
     let east = QUAY_EAST_M - HULL_RADIUS_M - 0.15;
-    accepted(local_wp(1, 6.0, east, 90.0)); // final waypoint with heading = dock
-    accepted(dock(east, 0.0, 90.0)); // dock by heading
+    accepted(local_wp(1, 6.0, east, 180.0)); // final waypoint with heading = dock
+    accepted(dock(east, 0.0, 180.0)); // dock by heading, port side to the quay
     accepted(dock(east, 3.0, f32::NAN)); // port side to the quay, heading from the quay
 }
 
@@ -218,14 +218,21 @@ fn berth_15_cm_off_the_quay_is_valid_inside_the_inflation() {
 fn berth_too_close_for_the_hull_margin() {
     let east = QUAY_EAST_M - HULL_RADIUS_M - 0.05;
     refused(
-        local_wp(1, 6.0, east, 90.0),
+        local_wp(1, 6.0, east, 180.0),
         MissionResult::InvalidParam5X,
         "clearance 0.05 m < dock margin 0.10 m",
     );
     refused(
-        dock(east, 0.0, 90.0),
+        dock(east, 0.0, 180.0),
         MissionResult::InvalidParam5X,
         "the hull does not fit at the berth",
+    );
+    // Bow to the quay needs the half-length (0.5 m): 15 cm of margin beside it is too little.
+    let east = QUAY_EAST_M - HULL_RADIUS_M - 0.15;
+    refused(
+        dock(east, 0.0, 90.0),
+        MissionResult::InvalidParam5X,
+        "clearance -0.05 m < dock margin 0.10 m",
     );
 }
 
@@ -281,11 +288,51 @@ fn guided_dock_goes_through_the_same_checks() {
         map: Some(&map),
         ..Validator::new()
     };
-    assert!(v.check_command(&dock(9.55, 0.0, 90.0)).is_ok());
+    assert!(v.check_command(&dock(9.55, 0.0, 180.0)).is_ok());
     let err = v.check_command(&dock(9.8, 0.0, 90.0)).unwrap_err();
     assert_eq!(err.result, MissionResult::InvalidParam5X);
     assert!(
         err.to_string().contains("MAV_MISSION_INVALID_PARAM5_X"),
         "{err}"
     );
+}
+
+#[test]
+fn bad_delay_speed_and_time_of_day() {
+    let delay = |p1: f32| ItemInt {
+        frame: frame::MISSION,
+        command: cmd::NAV_DELAY,
+        param1: p1,
+        ..ItemInt::default()
+    };
+    refused(
+        delay(-1.0),
+        MissionResult::InvalidParam1,
+        "time of day (param1 = -1) is not supported",
+    );
+    refused(
+        delay(f32::NAN),
+        MissionResult::InvalidParam1,
+        "delay must be a finite number",
+    );
+    let speed = ItemInt {
+        frame: frame::MISSION,
+        command: cmd::DO_CHANGE_SPEED,
+        param1: 1.0,
+        param2: -5.0,
+        param3: -1.0,
+        ..ItemInt::default()
+    };
+    refused(
+        speed,
+        MissionResult::InvalidParam2,
+        "speed must be -1 (unchanged), -2 (default) or",
+    );
+}
+
+#[test]
+fn side_dock_heading_follows_the_quay_not_param4() {
+    // Port side to a quay to the east: heading 180° from the quay. Were param4 (90°, bow to the
+    // quay) used, the hull would not fit (see above).
+    accepted(dock(QUAY_EAST_M - HULL_RADIUS_M - 0.15, 3.0, 90.0));
 }

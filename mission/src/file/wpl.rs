@@ -24,11 +24,11 @@ pub enum HomeLine {
 /// A home position [rad, m AMSL].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Home {
-    /// Latitude [rad].
+    /// Latitude (rad).
     pub lat_rad: f64,
-    /// Longitude [rad].
+    /// Longitude (rad).
     pub lon_rad: f64,
-    /// Altitude [m].
+    /// Altitude (m).
     pub alt_m: f64,
 }
 

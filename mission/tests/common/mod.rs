@@ -1,5 +1,5 @@
 //! A small harbour for tests: a 20 m × 20 m map, a quay face along east = 10 m (inflated by
-//! 0.5 m), a block obstacle and an enclosed pocket; a round 0.3 m hull.
+//! 0.5 m), a block obstacle and an enclosed pocket; a hull 0.3 m half-beam, 0.5 m half-length.
 #![allow(dead_code, clippy::unwrap_used)]
 
 use mission::wire::{cmd, frame, Count, Incoming, ItemInt, MissionType, Outgoing, Peer, Request};
@@ -35,8 +35,9 @@ impl MapQuery for Harbour {
     fn traversable(&self, p: PointNed) -> bool {
         p.east_m < QUAY_EAST_M - INFLATION_M && !in_block(p)
     }
-    fn hull_clearance_m(&self, p: PointNed, _heading_rad: f64) -> f64 {
-        QUAY_EAST_M - p.east_m - HULL_RADIUS_M
+    fn hull_clearance_m(&self, p: PointNed, heading_rad: f64) -> f64 {
+        // A hull 0.6 m wide and 1.0 m long: its eastward extent grows as it turns east.
+        QUAY_EAST_M - p.east_m - HULL_RADIUS_M - 0.2 * heading_rad.sin().abs()
     }
     fn reachability(&self, p: PointNed, _berth: bool) -> Reachability {
         if in_pocket(p) {
