@@ -9,6 +9,7 @@
 pub mod actuation;
 pub mod boatlink;
 pub mod frames;
+pub mod gcs;
 pub mod lidar;
 pub mod map;
 pub mod plan;

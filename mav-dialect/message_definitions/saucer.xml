@@ -10,9 +10,10 @@
          50001..50005 (cubepilot), 52000/52001 (uAvionix), 52500..52505 and 52600/52601
          (loweheiser, csAirLink) and 60000+ (storm32, ASLUAV). 53000+ is free in all of them;
          every one of our messages is MAVLink 2 only (id > 255), which is all we send.
-       - MAV_CMD 53100: the used command ids above 30000 are 30001/30002, 31000..31014 (user
+       - MAV_CMD 45100: the used command ids above 30000 are 30001/30002, 31000..31014 (user
          commands, reserved for users' own ideas), 32000/32100, 40001/40002, 42000..42703 and
-         43000..43006 (ardupilotmega), 60002+ (storm32). 53100 is free and fits MAV_CMD's uint16. -->
+         43000..43006 (ardupilotmega), 60002+ (storm32, AVSSUAS). 45100 is free, fits MAV_CMD's
+         uint16, and is the value the `mission` crate decodes (mission::wire::cmd::NAV_DOCK). -->
   <include>common.xml</include>
   <version>1</version>
   <dialect>0</dialect>
@@ -103,7 +104,7 @@
       </entry>
     </enum>
     <enum name="MAV_CMD">
-      <entry value="53100" name="MAV_CMD_SAUCER_NAV_DOCK" hasLocation="true" isDestination="true">
+      <entry value="45100" name="MAV_CMD_SAUCER_NAV_DOCK" hasLocation="true" isDestination="true">
         <description>Dock at a berth: transit along the planned path, align at a staging point
           param2 metres before the berth, glide in at param3 and hold there. No standard command
           carries a berth heading or side, an approach distance and a final speed together.

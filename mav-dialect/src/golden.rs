@@ -265,3 +265,13 @@ fn crc_matches_spec_check_value() {
     );
     assert_eq!(hb, 50);
 }
+
+#[test]
+fn dock_command_id_is_the_mission_crates() {
+    // mission::wire::cmd::NAV_DOCK decodes 45 100; both must agree.
+    assert_eq!(
+        crate::saucer::MavCmd::MAV_CMD_SAUCER_NAV_DOCK as u32,
+        45_100
+    );
+    assert_eq!(crate::saucer::SaucerMode::SAUCER_MODE_MANUAL as u32, 1);
+}

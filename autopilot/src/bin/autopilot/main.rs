@@ -1,21 +1,26 @@
 //! `autopilot`: the daemon and its command-line tools.
 
+mod daemon;
 mod lidar;
 mod plan;
 
 use clap::Parser;
 use std::process::ExitCode;
 
-/// The boat's autopilot companion.
+/// The boat's autopilot companion. Without a subcommand it runs the daemon (`autopilot run`).
 #[derive(Debug, Parser)]
-#[command(version, about)]
+#[command(version, about, args_conflicts_with_subcommands = true)]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+    #[command(flatten)]
+    daemon: daemon::Args,
 }
 
 #[derive(Debug, clap::Subcommand)]
 enum Command {
+    /// Run the daemon: ground-station link, mission, telemetry, map tiles.
+    Run(daemon::Args),
     /// Talk to an RPLidar A1/A2 (real or emulated) and print its revolutions.
     Lidar(lidar::Args),
     /// Plan a path on a map, or run a Moving AI scenario file.
@@ -23,8 +28,11 @@ enum Command {
 }
 
 fn main() -> anyhow::Result<ExitCode> {
-    match Cli::parse().command {
-        Command::Lidar(args) => lidar::run(args),
-        Command::Plan(args) => plan::run(args),
+    let cli = Cli::parse();
+    match cli.command {
+        Some(Command::Run(args)) => daemon::run(args),
+        None => daemon::run(cli.daemon),
+        Some(Command::Lidar(args)) => lidar::run(args),
+        Some(Command::Plan(args)) => plan::run(args),
     }
 }

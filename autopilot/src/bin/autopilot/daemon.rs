@@ -1,0 +1,465 @@
+//! `autopilot run` (also plain `autopilot --gcs ...`): the daemon's thin tokio shell around
+//! `autopilot::gcs::Gcs`. It owns the sockets, the clock, the files (parameters, plans, .tlog)
+//! and hands frames and the time to the core.
+
+use anyhow::{bail, Context as _};
+use autopilot::gcs::{frame, tiles::TerrainTiles, tlog, Context, Gcs, HoldVehicle, Params, PARAMS};
+use autopilot::world::{bundled, TerrainGrid};
+use std::collections::HashMap;
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::net::{TcpListener, UdpSocket};
+use tokio::sync::mpsc;
+
+/// Daemon options.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Args {
+    /// Daemon configuration (TOML; its `[gcs]` table: `state_dir`, `map`).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Ground-station endpoint: udpout:HOST:PORT, udpin:ADDR:PORT or tcpin:ADDR:PORT (repeatable).
+    #[arg(long = "gcs")]
+    pub gcs: Vec<String>,
+    /// Boat link serial port (the boat link is not wired into the daemon yet).
+    #[arg(long)]
+    pub boat: Option<String>,
+    /// Lidar serial port (not wired into the daemon yet).
+    #[arg(long)]
+    pub lidar: Option<String>,
+    /// Record every GCS-link frame, in and out, to this .tlog file.
+    #[arg(long)]
+    pub tlog: Option<PathBuf>,
+    /// Directory for params.json and plans.json (default: the config's `state_dir`, else `.`).
+    #[arg(long)]
+    pub state_dir: Option<PathBuf>,
+    /// Map: a bundled name (harbour, basin, open) or a map file (default: the config's `map`, else harbour).
+    #[arg(long)]
+    pub map: Option<String>,
+}
+
+#[derive(Debug, Default, serde::Deserialize)]
+struct ConfigFile {
+    #[serde(default)]
+    gcs: GcsSection,
+}
+
+#[derive(Debug, Default, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GcsSection {
+    state_dir: Option<PathBuf>,
+    map: Option<String>,
+    resolution_m: Option<f64>,
+}
+
+/// A parsed endpoint string.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Endpoint {
+    UdpOut(SocketAddr),
+    UdpIn(SocketAddr),
+    TcpIn(SocketAddr),
+}
+
+fn parse_endpoint(s: &str) -> anyhow::Result<Endpoint> {
+    let (kind, addr) = s.split_once(':').with_context(|| {
+        format!("--gcs {s:?}: expected udpout:HOST:PORT, udpin:ADDR:PORT or tcpin:ADDR:PORT")
+    })?;
+    let addr: SocketAddr = std::net::ToSocketAddrs::to_socket_addrs(addr)
+        .ok()
+        .and_then(|mut a| a.next())
+        .with_context(|| format!("--gcs {s:?}: {addr:?} is not HOST:PORT"))?;
+    Ok(match kind {
+        "udpout" => Endpoint::UdpOut(addr),
+        "udpin" => Endpoint::UdpIn(addr),
+        "tcpin" => Endpoint::TcpIn(addr),
+        _ => bail!("--gcs {s:?}: unknown kind {kind:?} (udpout, udpin, tcpin)"),
+    })
+}
+
+/// Bytes from a transport.
+enum Input {
+    Datagram(usize, SocketAddr, Vec<u8>),
+    Stream(SocketAddr, Vec<u8>),
+    TcpOpen(SocketAddr, mpsc::Sender<Vec<u8>>),
+    TcpClosed(SocketAddr),
+}
+
+struct Udp {
+    socket: Arc<UdpSocket>,
+    /// Every peer that has sent to us (and the udpout target), with when it was last heard.
+    peers: HashMap<SocketAddr, tokio::time::Instant>,
+    fixed: Option<SocketAddr>,
+}
+
+/// Peers silent for longer than this stop getting telemetry.
+const PEER_TIMEOUT: Duration = Duration::from_secs(60);
+/// At most this many peers per UDP endpoint.
+const MAX_PEERS: usize = 64;
+
+/// Writes `bytes` to `path` atomically: a temporary file, fsync, rename.
+fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = path.with_extension("tmp");
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        std::io::Write::write_all(&mut f, bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)?;
+    if let Some(dir) = path.parent() {
+        if let Ok(d) = std::fs::File::open(dir) {
+            let _ = d.sync_all();
+        }
+    }
+    Ok(())
+}
+
+fn load_map(name: &str, resolution_m: f64) -> anyhow::Result<TerrainGrid> {
+    if Path::new(name).exists() {
+        return TerrainGrid::load(Path::new(name), resolution_m, [0.0, 0.0])
+            .with_context(|| format!("map {name}"));
+    }
+    Ok(bundled(name).with_context(|| format!("map {name:?}"))?.grid)
+}
+
+/// Runs the daemon until Ctrl-C; a bad flag, file or socket prints one line and exits 2.
+///
+/// # Errors
+/// None: every error is printed and turned into exit status 2.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    match start(args) {
+        Ok(code) => Ok(code),
+        Err(e) => {
+            eprintln!("autopilot: {e:#}");
+            Ok(ExitCode::from(2))
+        }
+    }
+}
+
+fn start(args: Args) -> anyhow::Result<ExitCode> {
+    let config: ConfigFile = match &args.config {
+        Some(p) => {
+            let text =
+                std::fs::read_to_string(p).with_context(|| format!("--config {}", p.display()))?;
+            toml::from_str(&text).with_context(|| format!("--config {}", p.display()))?
+        }
+        None => ConfigFile::default(),
+    };
+    let endpoints = if args.gcs.is_empty() {
+        vec![Endpoint::UdpOut(SocketAddr::from(([127, 0, 0, 1], 14550)))]
+    } else {
+        args.gcs
+            .iter()
+            .map(|s| parse_endpoint(s))
+            .collect::<anyhow::Result<Vec<_>>>()?
+    };
+    let state_dir = args
+        .state_dir
+        .clone()
+        .or(config.gcs.state_dir.clone())
+        .unwrap_or_else(|| PathBuf::from("."));
+    std::fs::create_dir_all(&state_dir)
+        .with_context(|| format!("state dir {}", state_dir.display()))?;
+    let map_name = args
+        .map
+        .clone()
+        .or(config.gcs.map.clone())
+        .unwrap_or_else(|| "harbour".to_owned());
+    let map = load_map(&map_name, config.gcs.resolution_m.unwrap_or(0.1))?;
+    if args.boat.is_some() || args.lidar.is_some() {
+        eprintln!("autopilot: --boat / --lidar accepted but not wired yet; running the holding stand-in vehicle");
+    }
+
+    let mut params = Params::new();
+    params.register_all(PARAMS)?;
+    let params_path = state_dir.join("params.json");
+    if let Ok(text) = std::fs::read_to_string(&params_path) {
+        let report = params
+            .load_json(&text)
+            .with_context(|| params_path.display().to_string())?;
+        for n in &report.unknown {
+            eprintln!(
+                "autopilot: {}: unknown parameter {n} ignored",
+                params_path.display()
+            );
+        }
+        for e in &report.rejected {
+            eprintln!("autopilot: {}: {e}", params_path.display());
+        }
+    }
+    let plans_path = state_dir.join("plans.json");
+    let plans = match std::fs::read_to_string(&plans_path) {
+        Ok(text) => {
+            serde_json::from_str(&text).with_context(|| plans_path.display().to_string())?
+        }
+        Err(_) => mission::Plans::default(),
+    };
+    let start = bundled(&map_name).map(|b| b.info.start).unwrap_or_default();
+    let gcs = Gcs::new(
+        params,
+        plans.clone(),
+        mission::PointNed::new(start.x_m, start.y_m),
+    )?;
+    let vehicle = HoldVehicle::new(start, plans);
+    let tlog_file = match &args.tlog {
+        Some(p) => {
+            Some(std::fs::File::create(p).with_context(|| format!("--tlog {}", p.display()))?)
+        }
+        None => None,
+    };
+
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()?;
+    rt.block_on(serve(
+        endpoints,
+        gcs,
+        vehicle,
+        map,
+        tlog_file,
+        params_path,
+        plans_path,
+    ))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+#[allow(clippy::too_many_arguments)]
+async fn serve(
+    endpoints: Vec<Endpoint>,
+    mut gcs: Gcs,
+    mut vehicle: HoldVehicle,
+    map: TerrainGrid,
+    tlog_file: Option<std::fs::File>,
+    params_path: PathBuf,
+    plans_path: PathBuf,
+) -> anyhow::Result<()> {
+    let (tx, mut rx) = mpsc::channel::<Input>(256);
+    let mut udps = Vec::new();
+    for ep in endpoints {
+        match ep {
+            Endpoint::UdpOut(target) => {
+                let bind: SocketAddr = if target.is_ipv4() {
+                    ([0, 0, 0, 0], 0).into()
+                } else {
+                    "[::]:0".parse()?
+                };
+                let s = Arc::new(
+                    UdpSocket::bind(bind)
+                        .await
+                        .with_context(|| format!("udpout:{target}"))?,
+                );
+                spawn_udp_reader(udps.len(), s.clone(), tx.clone());
+                udps.push(Udp {
+                    socket: s,
+                    peers: HashMap::new(),
+                    fixed: Some(target),
+                });
+            }
+            Endpoint::UdpIn(addr) => {
+                let s = Arc::new(
+                    UdpSocket::bind(addr)
+                        .await
+                        .with_context(|| format!("udpin:{addr}"))?,
+                );
+                spawn_udp_reader(udps.len(), s.clone(), tx.clone());
+                udps.push(Udp {
+                    socket: s,
+                    peers: HashMap::new(),
+                    fixed: None,
+                });
+            }
+            Endpoint::TcpIn(addr) => {
+                let l = TcpListener::bind(addr)
+                    .await
+                    .with_context(|| format!("tcpin:{addr}"))?;
+                tokio::spawn(accept_tcp(l, tx.clone()));
+            }
+        }
+    }
+    drop(tx);
+    let mut tlog = tlog_file.map(std::io::BufWriter::new);
+    let mut tcp: HashMap<SocketAddr, (frame::StreamDecoder, mpsc::Sender<Vec<u8>>)> =
+        HashMap::new();
+    let mut udp_stats = frame::DecodeStats::default();
+    let tiles = TerrainTiles(&map);
+    let t0 = tokio::time::Instant::now();
+    let mut seq: u8 = 0;
+    let mut send_errors: u64 = 0;
+    loop {
+        let now = t0.elapsed();
+        let deadline = t0 + gcs.poll_at(now);
+        let mut ctx = Context {
+            vehicle: &mut vehicle,
+            map: None,
+            tiles: Some(&tiles),
+        };
+        let mut received = Vec::new();
+        tokio::select! {
+            input = rx.recv() => match input {
+                Some(Input::Datagram(i, peer, data)) => {
+                    if let Some(u) = udps.get_mut(i) {
+                        if u.peers.len() < MAX_PEERS || u.peers.contains_key(&peer) {
+                            u.peers.insert(peer, tokio::time::Instant::now());
+                        }
+                    }
+                    received = frame::decode_datagram(&data, &mut udp_stats);
+                }
+                Some(Input::Stream(peer, data)) => {
+                    if let Some((dec, _)) = tcp.get_mut(&peer) {
+                        received = dec.push(&data);
+                    }
+                }
+                Some(Input::TcpOpen(peer, w)) => { tcp.insert(peer, (frame::StreamDecoder::default(), w)); }
+                Some(Input::TcpClosed(peer)) => { tcp.remove(&peer); }
+                None => bail!("every transport closed"),
+            },
+            () = tokio::time::sleep_until(deadline) => {}
+            _ = tokio::signal::ctrl_c() => break,
+        }
+        let now = t0.elapsed();
+        let mut out = Vec::new();
+        for f in &received {
+            if let Some(w) = tlog.as_mut() {
+                std::io::Write::write_all(w, &tlog::record(unix_us(), &f.bytes))?;
+            }
+            out.extend(gcs.handle(f, now, &mut ctx));
+        }
+        out.extend(gcs.poll(now, &mut ctx));
+        let mut decode = udp_stats;
+        for (d, _) in tcp.values() {
+            decode.frames += d.stats.frames;
+            decode.dropped += d.stats.dropped;
+            decode.junk_bytes += d.stats.junk_bytes;
+        }
+        gcs.stats.decode = decode;
+        let sys = gcs.system_id();
+        for o in &out {
+            let bytes = frame::encode(o, sys, autopilot::gcs::COMPONENT_ID, seq);
+            seq = seq.wrapping_add(1);
+            if let Some(w) = tlog.as_mut() {
+                std::io::Write::write_all(w, &tlog::record(unix_us(), &bytes))?;
+            }
+            for u in &mut udps {
+                let cutoff = tokio::time::Instant::now().checked_sub(PEER_TIMEOUT);
+                u.peers.retain(|_, seen| cutoff.is_none_or(|c| *seen >= c));
+                let targets = u
+                    .fixed
+                    .into_iter()
+                    .chain(u.peers.keys().copied().filter(|p| Some(*p) != u.fixed));
+                for peer in targets.collect::<Vec<_>>() {
+                    if u.socket.try_send_to(&bytes, peer).is_err() {
+                        send_errors += 1;
+                    }
+                }
+            }
+            tcp.retain(|_, (_, w)| {
+                !matches!(
+                    w.try_send(bytes.clone()),
+                    Err(mpsc::error::TrySendError::Closed(_))
+                )
+            });
+        }
+        if let Some(w) = tlog.as_mut() {
+            std::io::Write::flush(w)?;
+        }
+        let p = gcs.take_persist();
+        if let Some(text) = p.params {
+            write_atomic(&params_path, text.as_bytes())
+                .with_context(|| params_path.display().to_string())?;
+        }
+        if let Some(plans) = p.plans {
+            let text = serde_json::to_string_pretty(&plans)?;
+            write_atomic(&plans_path, text.as_bytes())
+                .with_context(|| plans_path.display().to_string())?;
+        }
+    }
+    eprintln!(
+        "autopilot: stopped; frames {} dropped {} junk bytes {} send errors {send_errors}",
+        gcs.stats.decode.frames, gcs.stats.decode.dropped, gcs.stats.decode.junk_bytes
+    );
+    Ok(())
+}
+
+fn unix_us() -> u64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_micros() as u64)
+}
+
+fn spawn_udp_reader(i: usize, s: Arc<UdpSocket>, tx: mpsc::Sender<Input>) {
+    tokio::spawn(async move {
+        let mut buf = vec![0u8; 65_536];
+        loop {
+            match s.recv_from(&mut buf).await {
+                Ok((n, peer)) => {
+                    if tx
+                        .send(Input::Datagram(i, peer, buf[..n].to_vec()))
+                        .await
+                        .is_err()
+                    {
+                        break;
+                    }
+                }
+                // ICMP port unreachable of a udpout peer that is not up yet: keep going.
+                Err(_) => tokio::time::sleep(Duration::from_millis(10)).await,
+            }
+        }
+    });
+}
+
+async fn accept_tcp(l: TcpListener, tx: mpsc::Sender<Input>) {
+    while let Ok((stream, peer)) = l.accept().await {
+        let (mut rd, mut wr) = stream.into_split();
+        let (wtx, mut wrx) = mpsc::channel::<Vec<u8>>(512);
+        if tx.send(Input::TcpOpen(peer, wtx)).await.is_err() {
+            return;
+        }
+        tokio::spawn(async move {
+            while let Some(b) = wrx.recv().await {
+                if wr.write_all(&b).await.is_err() {
+                    break;
+                }
+            }
+        });
+        let tx = tx.clone();
+        tokio::spawn(async move {
+            let mut buf = vec![0u8; 4096];
+            loop {
+                match rd.read(&mut buf).await {
+                    Ok(0) | Err(_) => break,
+                    Ok(n) => {
+                        if tx
+                            .send(Input::Stream(peer, buf[..n].to_vec()))
+                            .await
+                            .is_err()
+                        {
+                            return;
+                        }
+                    }
+                }
+            }
+            let _ = tx.send(Input::TcpClosed(peer)).await;
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn endpoints_parse() {
+        assert_eq!(
+            parse_endpoint("udpin:0.0.0.0:14551").unwrap(),
+            Endpoint::UdpIn(SocketAddr::from(([0, 0, 0, 0], 14551)))
+        );
+        assert!(matches!(
+            parse_endpoint("tcpin:127.0.0.1:5760").unwrap(),
+            Endpoint::TcpIn(_)
+        ));
+        assert!(parse_endpoint("serial:/dev/ttyUSB0").is_err());
+        assert!(parse_endpoint("udpout:nohost").is_err());
+    }
+}
