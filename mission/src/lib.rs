@@ -36,7 +36,8 @@
 //! Modules: [`wire`] (messages, MAV_MISSION_RESULT, ids), [`item`] (SI items), [`codec`]
 //! (MISSION_ITEM_INT ⇄ item), [`validate`] ([`MapQuery`], [`Validator`]), [`machine`] /
 //! [`server`] (the protocol), [`plan`], [`persist`] (atomic save / typed load), [`file`](mod@file) (QGC
-//! `.plan` and `QGC WPL 110`), [`geo`] (local NED, flat earth). Every refusal is a
+//! `.plan` and `QGC WPL 110`), [`geo`] (local NED, flat earth), [`zone`] (fence areas for the
+//! planner). Every refusal is a
 //! [`Rejection`]: the MISSION_ACK result and the words for STATUSTEXT.
 
 pub mod codec;
@@ -51,6 +52,7 @@ pub mod rejection;
 pub mod server;
 pub mod validate;
 pub mod wire;
+pub mod zone;
 
 pub use geo::{FlatEarth, GeoFrame, PointNed};
 pub use item::{DelayKind, Dock, DockSide, GlobalFrame, Item, Position, Setting, Waypoint};
@@ -60,3 +62,4 @@ pub use plan::{Plan, Plans};
 pub use rejection::Rejection;
 pub use server::Server;
 pub use validate::{MapQuery, QuayEdge, Reachability, ValidationConfig, Validator};
+pub use zone::{zones, Zone};

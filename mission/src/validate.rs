@@ -360,7 +360,7 @@ fn check_vertex(seq: u16, count: u16, item: &Item, earlier: &[Item]) -> Result<(
                     MissionResult::InvalidParam1,
                     format!(
                         "fence polygon at item {seq} needs {vertex_count} vertices but only {} items remain",
-                        count - seq
+                        count.saturating_sub(seq)
                     ),
                 ));
             }
