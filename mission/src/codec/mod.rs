@@ -1,7 +1,11 @@
 //! MISSION_ITEM_INT ⇄ [`Item`]: which commands and frames are accepted, parameter checks with
 //! the specific MAV_MISSION_INVALID_PARAMn result, and the exact reverse for downloads.
 
+mod legacy;
 mod param;
+
+pub use legacy::{from_float_item, FloatItem};
+pub(crate) use legacy::{scale, Scale};
 
 use crate::item::{DelayKind, Dock, DockSide, GlobalFrame, Item, Position, Waypoint};
 use crate::rejection::Rejection;

@@ -6,8 +6,9 @@
 pub mod qgc_plan;
 pub mod wpl;
 
+use crate::codec::{scale, Scale};
 use crate::item::Item;
-use crate::wire::{cmd, frame, ItemInt, MissionType};
+use crate::wire::{cmd, ItemInt, MissionType};
 use mav_dialect::units;
 
 /// A mission item as files hold it: MAVLink fields, params 5 / 6 as plain numbers.
@@ -18,22 +19,6 @@ pub(crate) struct FileItem {
     pub autocontinue: bool,
     /// params 1–7; 5 / 6 in degrees (global frames), metres (local frames) or raw (others).
     pub params: [f64; 7],
-}
-
-/// How x / y of a frame are scaled in MISSION_ITEM_INT.
-enum Scale {
-    DegE7,
-    MetresE4,
-    Raw,
-}
-
-fn scale(frame_id: u8) -> Scale {
-    match frame_id {
-        // GLOBAL, GLOBAL_RELATIVE_ALT, GLOBAL_INT, GLOBAL_RELATIVE_ALT_INT, TERRAIN_ALT(_INT).
-        0 | 3 | 5 | 6 | 10 | 11 => Scale::DegE7,
-        frame::MISSION => Scale::Raw,
-        _ => Scale::MetresE4,
-    }
 }
 
 /// The shortest decimal of an f32, as f64: files read `0.1`, not `0.10000000149011612`, and
