@@ -250,6 +250,19 @@ mod tests {
     }
 
     #[test]
+    fn save_into_a_missing_directory_names_the_path_and_keeps_nothing() {
+        let path = std::env::temp_dir()
+            .join("mission-persist-no-such-dir")
+            .join("plans.json");
+        let err = save(&path, &plans()).unwrap_err();
+        assert!(
+            matches!(&err, SaveError::Io { path: p, .. } if p.ends_with(".plans.json.tmp")),
+            "{err}"
+        );
+        assert!(!path.exists());
+    }
+
+    #[test]
     fn load_errors_are_typed() {
         let d = dir("errors");
         assert!(matches!(
