@@ -20,9 +20,18 @@ use sim::{hull, thrusters, Boat, World};
 use std::hint::black_box;
 use std::time::Instant;
 
-/// Runs `f` in batches for about `budget_s` and returns the median seconds per call.
-fn time_per_call(budget_s: f64, mut f: impl FnMut()) -> f64 {
-    // Calibrate a batch of ~10 ms.
+/// On-CPU time of this thread [s] (Linux `/proc/thread-self/schedstat`, first field in ns),
+/// `None` elsewhere. The benchmark machine is shared, so wall-clock time includes waiting for
+/// a core; CPU time does not.
+fn thread_cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
+/// Seconds per call of `f`: (median wall-clock, median CPU time if known), from batches of
+/// about 10 ms run for about `budget_s`.
+fn time_per_call(budget_s: f64, mut f: impl FnMut()) -> (f64, Option<f64>) {
     let mut batch = 1u64;
     loop {
         let t = Instant::now();
@@ -34,17 +43,33 @@ fn time_per_call(budget_s: f64, mut f: impl FnMut()) -> f64 {
         }
         batch *= 2;
     }
-    let mut samples = Vec::new();
+    let (mut wall, mut cpu) = (Vec::new(), Vec::new());
     let start = Instant::now();
-    while start.elapsed().as_secs_f64() < budget_s || samples.len() < 5 {
+    while start.elapsed().as_secs_f64() < budget_s || wall.len() < 5 {
+        let c0 = thread_cpu_s();
         let t = Instant::now();
         for _ in 0..batch {
             f();
         }
-        samples.push(t.elapsed().as_secs_f64() / batch as f64);
+        wall.push(t.elapsed().as_secs_f64() / batch as f64);
+        if let (Some(c0), Some(c1)) = (c0, thread_cpu_s()) {
+            cpu.push((c1 - c0) / batch as f64);
+        }
     }
-    samples.sort_by(f64::total_cmp);
-    samples[samples.len() / 2]
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let cpu = (cpu.len() == wall.len()).then(|| median(&mut cpu));
+    (median(&mut wall), cpu)
+}
+
+/// CPU time when known, else wall-clock, and a note saying which.
+fn best((wall, cpu): (f64, Option<f64>)) -> (f64, String) {
+    match cpu {
+        Some(c) => (c, format!("CPU time; wall-clock {:.1} us", wall * 1e6)),
+        None => (wall, "wall-clock".to_owned()),
+    }
 }
 
 fn command(k: u64) -> ThrusterCommand {
@@ -70,11 +95,11 @@ fn main() -> anyhow::Result<()> {
         state.thrusters = thr;
         black_box(&state);
     });
-    let steps_per_s = 1.0 / per_step;
+    let (per_step, note) = best(per_step);
     println!(
-        "hull+thrusters: {:.0} steps/s = {:.0}x real time at 100 Hz (goal >= 2000x)",
-        steps_per_s,
-        steps_per_s * dt
+        "hull+thrusters: {:.0} steps/s = {:.0}x real time at 100 Hz (goal >= 2000x) [{note}]",
+        1.0 / per_step,
+        dt / per_step
     );
 
     // 1b. Full boat step with collisions, circling in the harbour's open water.
@@ -87,8 +112,10 @@ fn main() -> anyhow::Result<()> {
     let per_boat = time_per_call(1.0, || {
         black_box(boat.step(&turn));
     });
+    let (per_boat, note) = best(per_boat);
     println!(
-        "boat step (hull+thrusters+collision, harbour): {:.0} steps/s = {:.0}x real time ({} contacts)",
+        "boat step (hull+thrusters+collision, harbour): {:.0} steps/s = {:.0}x real time \
+         ({} contacts) [{note}]",
         1.0 / per_boat,
         dt / per_boat,
         boat.contacts()
@@ -112,18 +139,29 @@ fn main() -> anyhow::Result<()> {
         black_box(lidar::scan(&world, pose, &cfg, SimInstant::ZERO, &mut rng));
     });
     let step_m = 0.01;
-    let march_rev = |pose: PoseNed| -> Vec<Option<f64>> {
+    let rev = |pose: PoseNed, ray: &dyn Fn(f64, f64, f64) -> Option<f64>| -> Vec<Option<f64>> {
         (0..360)
             .map(|b| {
-                let bearing = pose.psi_rad + b as f64 * std::f64::consts::TAU / 360.0;
-                world.march_ray(pose.x_m, pose.y_m, bearing, cfg.range_max_m, step_m, Terrain::seen_by_lidar)
+                ray(
+                    pose.x_m,
+                    pose.y_m,
+                    pose.psi_rad + b as f64 * std::f64::consts::TAU / 360.0,
+                )
             })
             .collect()
     };
+    let max = cfg.range_max_m;
+    let march = |x, y, b| world.march_ray(x, y, b, max, step_m, Terrain::seen_by_lidar);
+    let plain = |x, y, b| world.cast_ray(x, y, b, max, Terrain::seen_by_lidar);
+    let march_rev = |pose: PoseNed| rev(pose, &march);
     let mut j = 0usize;
     let marched = time_per_call(1.0, || {
         j += 1;
         black_box(march_rev(poses[j % poses.len()]));
+    });
+    let plain_rev = time_per_call(1.0, || {
+        j += 1;
+        black_box(rev(poses[j % poses.len()], &plain));
     });
     // Same answers (within one marcher step) so the comparison is fair.
     let mut worst = 0.0f64;
@@ -135,13 +173,18 @@ fn main() -> anyhow::Result<()> {
             }
         }
     }
+    let (exact, note) = best(exact);
+    let (marched, _) = best(marched);
+    let (plain_rev, _) = best(plain_rev);
     println!(
-        "lidar revolution (360 beams, 256x256 harbour, 0.15-6 m): exact traversal {:.1} us, \
-         naive 1 cm marcher {:.1} us, ratio {:.1}x (goal <= 50 us and >= 10x); \
-         max disagreement {:.4} m",
+        "lidar revolution (360 beams, 256x256 harbour, 0.15-6 m): exact traversal with \
+         distance-field jumps {:.1} us [{note}]; naive 1 cm marcher {:.1} us; ratio {:.1}x \
+         (goal <= 50 us and >= 10x); plain Amanatides-Woo without jumps {:.1} us; max \
+         disagreement with the marcher {:.4} m (its step)",
         exact * 1e6,
         marched * 1e6,
         marched / exact,
+        plain_rev * 1e6,
         worst
     );
     Ok(())

@@ -32,6 +32,7 @@ pub mod boat;
 mod collision;
 pub mod hull;
 pub mod lidar;
+mod lidar_ray;
 mod noise;
 pub mod plot;
 mod raycast;

@@ -1,7 +1,7 @@
 //! The lidar model: RPLidar A1 (thesis sec. 2.1.4.5). One revolution at 5.5 Hz (2-10 Hz),
 //! 2 kHz sampling ⇒ about 364 beams, 0.15-6 m, seeded Gaussian range noise and dropouts. It
 //! sits at the hull centre, scans above the low obstacles and so sees occupied (red) cells
-//! only. Each beam is cast exactly through the grid (`raycast.rs`).
+//! only. Each beam is cast exactly through the grid (`lidar_ray.rs`).
 //!
 //! The revolution is taken from one pose (the pose at its end); motion during the 0.18 s
 //! revolution is not smeared into the scan.
@@ -11,7 +11,6 @@ use crate::world::World;
 use autopilot::frames::{wrap_pi, PoseNed};
 use autopilot::sensors::{Beam, Scan};
 use autopilot::time::Instant;
-use autopilot::world::Terrain;
 use rand::Rng;
 
 /// Lidar parameters.
@@ -94,13 +93,7 @@ pub fn scan(
         .map(|k| {
             let angle = wrap_pi(k as f64 * step);
             let range = world
-                .cast_ray(
-                    pose.x_m,
-                    pose.y_m,
-                    pose.psi_rad + angle,
-                    config.range_max_m,
-                    Terrain::seen_by_lidar,
-                )
+                .cast_lidar_ray(pose.x_m, pose.y_m, pose.psi_rad + angle, config.range_max_m)
                 .and_then(|d| measured(d, config, rng));
             Beam {
                 angle_body_rad: angle,

@@ -8,13 +8,53 @@ use autopilot::world::{bundled, BundledMap, MapError, MapInfo, Terrain, TerrainG
 #[derive(Debug, Clone, PartialEq)]
 pub struct World {
     grid: TerrainGrid,
+    /// Chebyshev distance in cells to the nearest lidar-visible cell, lattice order
+    /// (see `lidar_ray.rs`).
+    lidar_dist: Vec<u16>,
 }
 
 impl World {
-    /// A world from a terrain grid.
+    /// A world from a terrain grid (precomputes the lidar's distance field, O(cells)).
     #[must_use]
     pub fn new(grid: TerrainGrid) -> Self {
-        Self { grid }
+        let g = *grid.geometry();
+        let lidar_dist = crate::lidar_ray::chebyshev_distance(g.rows, g.cols, |k| {
+            let (i, j) = ((k / g.cols) as i64, (k % g.cols) as i64);
+            grid.get_lattice(i, j).is_some_and(Terrain::seen_by_lidar)
+        });
+        Self { grid, lidar_dist }
+    }
+
+    /// Exact distance [m] from (x, y) along NED bearing `bearing_rad` to the first cell the
+    /// lidar sees (occupied), within `max_range_m`: the same answer as [`Self::cast_ray`] with
+    /// [`Terrain::seen_by_lidar`], but jumping through open water (see `lidar_ray.rs`).
+    #[must_use]
+    pub fn cast_lidar_ray(
+        &self,
+        x_ned_m: f64,
+        y_ned_m: f64,
+        bearing_rad: f64,
+        max_range_m: f64,
+    ) -> Option<f64> {
+        let g = self.grid.geometry();
+        let res = g.resolution_m;
+        let (dy, dx) = bearing_rad.sin_cos();
+        let start = (
+            (x_ned_m - g.origin_ned[0]) / res,
+            (y_ned_m - g.origin_ned[1]) / res,
+        );
+        if !(start.0.is_finite() && start.1.is_finite() && dx.is_finite()) {
+            return None;
+        }
+        crate::lidar_ray::cast(
+            &self.lidar_dist,
+            g.rows as i64,
+            g.cols as i64,
+            start,
+            (dx, dy),
+            max_range_m / res,
+        )
+        .map(|t| t * res)
     }
 
     /// A bundled map (`harbour`, `basin`, `open`) and its metadata (start pose, berths).
