@@ -29,6 +29,7 @@
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
 pub mod boat;
+pub mod boatlink;
 mod collision;
 pub mod hull;
 pub mod lidar;

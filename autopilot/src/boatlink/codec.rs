@@ -64,7 +64,7 @@ pub struct CodecStats {
     pub lost: u32,
     /// Frames with a valid CRC that did not parse.
     pub undecodable: u32,
-    /// Commands encoded.
+    /// Commands encoded and sent.
     pub commands: u32,
 }
 
@@ -129,6 +129,14 @@ impl Codec {
             self.commands += 1;
         }
         self.command_seq
+    }
+
+    /// The last encoded frame never reached the wire (the link was down): give its MAVLink
+    /// sequence number back so the firmware does not count a frame as lost that was never
+    /// sent. The command sequence keeps counting (the firmware only needs it to increase).
+    pub fn frame_not_sent(&mut self) {
+        self.tx_sequence = self.tx_sequence.wrapping_sub(1);
+        self.commands = self.commands.saturating_sub(1);
     }
 
     /// Decodes bytes of a stream (or one datagram, followed by [`Self::end_datagram`]).

@@ -60,6 +60,7 @@ impl<L: Link> BoatLink<L> {
         match r {
             Ok(()) => Ok(seq),
             Err(e) => {
+                self.codec.frame_not_sent();
                 self.send_failures += 1;
                 Err(e)
             }
