@@ -14,8 +14,7 @@
 //! All buffers live in [`GridAstar`] and are reused: generation stamps mark which `g` values are
 //! valid, so a query neither clears arrays nor allocates once the buffers have grown to the grid.
 
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
+use super::heap::{self, QuadHeap};
 
 /// √2, the diagonal step in cells.
 pub const SQRT_2: f64 = std::f64::consts::SQRT_2;
@@ -75,33 +74,14 @@ pub struct SearchStats {
     pub expanded: usize,
 }
 
-#[derive(Debug, Clone, Copy)]
-struct Open {
-    f: f64,
+#[derive(Debug, Clone, Copy, Default)]
+struct Node {
     g: f64,
-    idx: u32,
-}
-
-impl PartialEq for Open {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-impl Eq for Open {}
-impl PartialOrd for Open {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Open {
-    // BinaryHeap is a max-heap: smallest f first; among equal f the larger g (deeper node) first,
-    // which expands fewer nodes on open ground.
-    fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .f
-            .total_cmp(&self.f)
-            .then_with(|| self.g.total_cmp(&other.g))
-    }
+    parent: u32,
+    /// Generation in which `g` was set.
+    seen: u32,
+    /// Generation in which the node was closed.
+    closed: u32,
 }
 
 /// Reusable A* search state for one grid size.
@@ -109,12 +89,10 @@ impl Ord for Open {
 pub struct GridAstar {
     rows: usize,
     cols: usize,
-    g: Vec<f64>,
-    parent: Vec<u32>,
-    seen: Vec<u32>,
-    closed: Vec<u32>,
+    /// Per-cell search state in one record (one cache line touch per neighbour).
+    nodes: Vec<Node>,
     generation: u32,
-    heap: BinaryHeap<Open>,
+    heap: QuadHeap,
     path: Vec<usize>,
 }
 
@@ -144,13 +122,9 @@ impl GridAstar {
         let n = rows * cols;
         self.rows = rows;
         self.cols = cols;
-        if self.g.len() != n {
-            self.g.resize(n, 0.0);
-            self.parent.resize(n, 0);
-            self.seen.clear();
-            self.seen.resize(n, 0);
-            self.closed.clear();
-            self.closed.resize(n, 0);
+        if self.nodes.len() != n {
+            self.nodes.clear();
+            self.nodes.resize(n, Node::default());
             self.generation = 0;
         }
     }
@@ -165,18 +139,15 @@ impl GridAstar {
         self.generation = self.generation.wrapping_add(1);
         if self.generation == 0 {
             // Wrapped after 2³² queries: old stamps could collide, so clear them once.
-            self.seen.fill(0);
-            self.closed.fill(0);
+            self.nodes.fill(Node::default());
             self.generation = 1;
         }
     }
 
     #[inline]
-    fn octile(&self, a: usize, b: usize) -> f64 {
-        let (ar, ac) = (a / self.cols, a % self.cols);
-        let (br, bc) = (b / self.cols, b % self.cols);
-        let dr = ar.abs_diff(br) as f64;
-        let dc = ac.abs_diff(bc) as f64;
+    fn octile(r: isize, c: isize, gr: isize, gc: isize) -> f64 {
+        let dr = (r - gr).unsigned_abs() as f64;
+        let dc = (c - gc).unsigned_abs() as f64;
         let (lo, hi) = if dr < dc { (dr, dc) } else { (dc, dr) };
         hi + (SQRT_2 - 1.0) * lo
     }
@@ -211,29 +182,38 @@ impl GridAstar {
         let h_scale = weight.min_weight().max(f64::MIN_POSITIVE);
         self.heap.clear();
         self.path.clear();
-        self.g[start] = 0.0;
-        self.parent[start] = start as u32;
-        self.seen[start] = gen;
-        self.heap.push(Open {
-            f: self.octile(start, goal) * h_scale,
+        self.nodes[start] = Node {
             g: 0.0,
-            idx: start as u32,
-        });
+            parent: start as u32,
+            seen: gen,
+            closed: 0,
+        };
+        let cols_i = self.cols as isize;
+        let (gr, gc) = ((goal / self.cols) as isize, (goal % self.cols) as isize);
+        let (sr, sc) = ((start / self.cols) as isize, (start % self.cols) as isize);
+        self.heap.push(heap::key(
+            Self::octile(sr, sc, gr, gc) * h_scale,
+            0.0,
+            start as u32,
+        ));
         let (rows, cols) = (self.rows as isize, self.cols as isize);
         let mut expanded = 0usize;
-        while let Some(Open { g, idx, .. }) = self.heap.pop() {
-            let cur = idx as usize;
-            if self.closed[cur] == gen || g > self.g[cur] {
-                continue; // stale heap entry (lazy decrease-key)
+        while let Some(k) = self.heap.pop() {
+            let cur = heap::index(k) as usize;
+            // With a consistent heuristic a node's first pop carries its best g; later
+            // entries of it are stale (lazy decrease-key).
+            if self.nodes[cur].closed == gen {
+                continue;
             }
-            self.closed[cur] = gen;
+            let g = self.nodes[cur].g;
+            self.nodes[cur].closed = gen;
             expanded += 1;
             if cur == goal {
                 self.build_path(start, goal);
                 return Ok(SearchStats { cost: g, expanded });
             }
             let r = (cur / self.cols) as isize;
-            let c = (cur % self.cols) as isize;
+            let c = cur as isize - r * cols_i;
             let w_cur = weight.weight(cur);
             // Orthogonal passability, needed for the corner-cutting rule of the diagonals.
             let mut open4 = [false; 4];
@@ -258,19 +238,17 @@ impl GridAstar {
                 if k < 4 {
                     open4[k] = true;
                 }
-                if self.closed[nb] == gen {
+                let node = &mut self.nodes[nb];
+                if node.closed == gen {
                     continue;
                 }
                 let g_nb = g + step * 0.5 * (w_cur + w_nb);
-                if self.seen[nb] != gen || g_nb < self.g[nb] {
-                    self.seen[nb] = gen;
-                    self.g[nb] = g_nb;
-                    self.parent[nb] = cur as u32;
-                    self.heap.push(Open {
-                        f: g_nb + self.octile(nb, goal) * h_scale,
-                        g: g_nb,
-                        idx: nb as u32,
-                    });
+                if node.seen != gen || g_nb < node.g {
+                    node.seen = gen;
+                    node.g = g_nb;
+                    node.parent = cur as u32;
+                    let f = g_nb + Self::octile(nr, nc, gr, gc) * h_scale;
+                    self.heap.push(heap::key(f, g_nb, nb as u32));
                 }
             }
         }
@@ -282,7 +260,7 @@ impl GridAstar {
         let mut cur = goal;
         self.path.push(cur);
         while cur != start {
-            cur = self.parent[cur] as usize;
+            cur = self.nodes[cur].parent as usize;
             self.path.push(cur);
         }
         self.path.reverse();

@@ -4,6 +4,7 @@
 //! - [`Planner`]: plans on a [`crate::map::CostMap`] from the vessel pose to a goal point and
 //!   returns a [`Path`] of NED points (shortcut, then re-discretised at a fixed spacing).
 //! - [`scen`]: Moving AI `.scen` files and octile queries.
+//! - [`setpoint`]: the look-ahead point on the path the LOS steering aims at (thesis 5.2.1).
 //!
 //! ```no_run
 //! # use autopilot::{map::*, plan::*, frames::PoseNed};
@@ -16,8 +17,10 @@
 
 pub mod astar;
 mod grid;
+pub mod heap;
 mod path;
 pub mod scen;
+pub mod setpoint;
 
 pub use grid::{PlanError, Planner, PlannerParams};
 pub use path::{resample, Path, PointNed};
