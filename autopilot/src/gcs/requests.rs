@@ -49,11 +49,17 @@ mod cmd {
 const FORCE_MAGIC: f32 = 21196.0;
 
 impl Gcs {
-    fn ack(&mut self, command: u16, result: u8, to: Peer) {
-        self.out.push(Outbound::Raw {
-            msg_id: raw::COMMAND_ACK_ID,
-            payload: raw::command_ack_payload(command, result, (to.system, to.component)),
-        });
+    /// Puts the COMMAND_ACK at `at` in the output: before the messages the command produced,
+    /// as QGC expects (ACK first, then e.g. AUTOPILOT_VERSION).
+    fn ack(&mut self, at: usize, command: u16, result: u8, to: Peer) {
+        let at = at.min(self.out.len());
+        self.out.insert(
+            at,
+            Outbound::Raw {
+                msg_id: raw::COMMAND_ACK_ID,
+                payload: raw::command_ack_payload(command, result, (to.system, to.component)),
+            },
+        );
     }
 
     fn outcome(&mut self, o: Outcome) -> u8 {
@@ -94,6 +100,7 @@ impl Gcs {
         ctx: &mut Context<'_>,
     ) {
         let p = c.params;
+        let mark = self.out.len();
         let r = match c.command {
             cmd::REQUEST_MESSAGE => self.request_message(p[0], p[1], now, ctx),
             cmd::REQUEST_PROTOCOL_VERSION => self.request_message(300.0, 0.0, now, ctx),
@@ -191,7 +198,7 @@ impl Gcs {
                 result::UNSUPPORTED
             }
         };
-        self.ack(c.command, r, from);
+        self.ack(mark, c.command, r, from);
     }
 
     fn set_mode(&mut self, m: Mode, ctx: &mut Context<'_>) -> u8 {

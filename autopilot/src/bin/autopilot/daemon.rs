@@ -13,7 +13,7 @@ use std::sync::Arc;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::{TcpListener, UdpSocket};
-use tokio::sync::mpsc;
+use tokio::sync::{mpsc, Notify};
 
 /// Daemon options.
 #[derive(Debug, Clone, clap::Args)]
@@ -129,7 +129,7 @@ fn load_map(name: &str, resolution_m: f64) -> anyhow::Result<TerrainGrid> {
 /// # Errors
 /// None: every error is printed and turned into exit status 2.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    match start(args) {
+    match start(args, Arc::new(Notify::new())) {
         Ok(code) => Ok(code),
         Err(e) => {
             eprintln!("autopilot: {e:#}");
@@ -138,7 +138,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
 }
 
-fn start(args: Args) -> anyhow::Result<ExitCode> {
+/// Runs the daemon until Ctrl-C or until `stop` is notified (the e2e tests run it in-process
+/// this way, so they always test the current shell code).
+///
+/// # Errors
+/// Bad flags, files or sockets.
+pub fn start(args: Args, stop: Arc<Notify>) -> anyhow::Result<ExitCode> {
     let config: ConfigFile = match &args.config {
         Some(p) => {
             let text =
@@ -221,6 +226,7 @@ fn start(args: Args) -> anyhow::Result<ExitCode> {
         tlog_file,
         params_path,
         plans_path,
+        stop,
     ))?;
     Ok(ExitCode::SUCCESS)
 }
@@ -234,6 +240,7 @@ async fn serve(
     tlog_file: Option<std::fs::File>,
     params_path: PathBuf,
     plans_path: PathBuf,
+    stop: Arc<Notify>,
 ) -> anyhow::Result<()> {
     let (tx, mut rx) = mpsc::channel::<Input>(256);
     let mut udps = Vec::new();
@@ -317,6 +324,7 @@ async fn serve(
             },
             () = tokio::time::sleep_until(deadline) => {}
             _ = tokio::signal::ctrl_c() => break,
+            () = stop.notified() => break,
         }
         let now = t0.elapsed();
         let mut out = Vec::new();

@@ -1,0 +1,471 @@
+//! The test ground station: system 255, component 190 (QGC's ids), UDP on loopback.
+
+// PROTOCOL_VERSION and MISSION_REQUEST are deprecated upstream; QGC still uses them.
+#![allow(deprecated)]
+
+use anyhow::{bail, Context as _};
+use autopilot::gcs::frame::{self, DecodeStats, Frame, Outbound};
+use autopilot::gcs::raw;
+use mav_dialect::saucer::*;
+use mission::wire::ItemInt;
+use std::collections::{BTreeMap, VecDeque};
+use std::net::{SocketAddr, UdpSocket};
+use std::time::{Duration, Instant};
+
+/// QGC's system id.
+pub const SYSTEM: u8 = 255;
+/// QGC's component id.
+pub const COMPONENT: u8 = 190;
+
+/// A frame and when it arrived.
+#[derive(Debug, Clone)]
+pub struct Received {
+    /// Arrival time.
+    pub at: Instant,
+    /// The frame.
+    pub frame: Frame,
+}
+
+/// What the connect sequence learned.
+#[derive(Debug, Clone)]
+pub struct ConnectReport {
+    /// AUTOPILOT_VERSION.
+    pub version: AUTOPILOT_VERSION_DATA,
+    /// AVAILABLE_MODES by index.
+    pub modes: BTreeMap<u8, AVAILABLE_MODES_DATA>,
+    /// Every parameter by name.
+    pub params: BTreeMap<String, f32>,
+    /// Items of mission, fence, rally.
+    pub plans: [Vec<ItemInt>; 3],
+}
+
+/// A ground station on a UDP socket.
+pub struct GroundStation {
+    socket: UdpSocket,
+    vehicle: Option<SocketAddr>,
+    /// Every frame received, oldest first (the tests look at rates and contents).
+    pub log: Vec<Received>,
+    pending: VecDeque<usize>,
+    /// Decoder counters.
+    pub stats: DecodeStats,
+    seq: u8,
+    /// Target system (learned from the first HEARTBEAT).
+    pub target: u8,
+}
+
+impl GroundStation {
+    /// Binds 127.0.0.1:0 (the daemon's `--gcs udpout:127.0.0.1:PORT` points here).
+    ///
+    /// # Errors
+    /// Socket errors.
+    pub fn bind() -> anyhow::Result<Self> {
+        let socket = UdpSocket::bind("127.0.0.1:0")?;
+        socket.set_read_timeout(Some(Duration::from_millis(20)))?;
+        Ok(Self {
+            socket,
+            vehicle: None,
+            log: Vec::new(),
+            pending: VecDeque::new(),
+            stats: DecodeStats::default(),
+            seq: 0,
+            target: 1,
+        })
+    }
+
+    /// Our port.
+    ///
+    /// # Errors
+    /// Socket errors.
+    pub fn port(&self) -> anyhow::Result<u16> {
+        Ok(self.socket.local_addr()?.port())
+    }
+
+    /// Sends to `addr` (for a `udpin` daemon before it has heard from us).
+    pub fn set_vehicle(&mut self, addr: SocketAddr) {
+        self.vehicle = Some(addr);
+    }
+
+    /// Forgets everything not yet looked at (e.g. frames of a daemon that was restarted).
+    pub fn forget(&mut self) {
+        self.pending.clear();
+    }
+
+    /// Sends raw bytes as one datagram to the vehicle.
+    ///
+    /// # Errors
+    /// No vehicle heard yet, or socket errors.
+    pub fn send_bytes(&mut self, bytes: &[u8]) -> anyhow::Result<()> {
+        let to = self.vehicle.context("no vehicle address yet")?;
+        self.socket.send_to(bytes, to)?;
+        Ok(())
+    }
+
+    /// Sends a message as one MAVLink 2 frame.
+    ///
+    /// # Errors
+    /// As [`GroundStation::send_bytes`].
+    pub fn send(&mut self, msg: MavMessage) -> anyhow::Result<()> {
+        self.send_out(&Outbound::Message(msg))
+    }
+
+    /// Sends an [`Outbound`].
+    ///
+    /// # Errors
+    /// As [`GroundStation::send_bytes`].
+    pub fn send_out(&mut self, o: &Outbound) -> anyhow::Result<()> {
+        let bytes = frame::encode(o, SYSTEM, COMPONENT, self.seq);
+        self.seq = self.seq.wrapping_add(1);
+        self.send_bytes(&bytes)
+    }
+
+    /// Receives for up to `timeout`, logging everything.
+    pub fn pump(&mut self, timeout: Duration) {
+        let end = Instant::now() + timeout;
+        let mut buf = [0u8; 2048];
+        loop {
+            if let Ok((n, from)) = self.socket.recv_from(&mut buf) {
+                // Follow the latest sender: a restarted udpout daemon has a new port.
+                self.vehicle = Some(from);
+                for f in frame::decode_datagram(&buf[..n], &mut self.stats) {
+                    self.pending.push_back(self.log.len());
+                    self.log.push(Received {
+                        at: Instant::now(),
+                        frame: f,
+                    });
+                }
+            }
+            if Instant::now() >= end {
+                break;
+            }
+        }
+    }
+
+    /// The next received message matching `pred` within `timeout` (messages before it that do
+    /// not match are consumed but stay in the log).
+    ///
+    /// # Errors
+    /// Timeout, naming `what`.
+    pub fn expect<T>(
+        &mut self,
+        what: &str,
+        timeout: Duration,
+        mut pred: impl FnMut(&Frame) -> Option<T>,
+    ) -> anyhow::Result<T> {
+        let end = Instant::now() + timeout;
+        loop {
+            while let Some(i) = self.pending.pop_front() {
+                if let Some(t) = pred(&self.log[i].frame) {
+                    return Ok(t);
+                }
+            }
+            if Instant::now() >= end {
+                bail!("timed out after {timeout:?} waiting for {what}");
+            }
+            self.pump(Duration::from_millis(20));
+        }
+    }
+
+    /// Waits for the vehicle's HEARTBEAT and learns its system id.
+    ///
+    /// # Errors
+    /// No heartbeat within `timeout`.
+    pub fn wait_heartbeat(&mut self, timeout: Duration) -> anyhow::Result<HEARTBEAT_DATA> {
+        let hb = self.expect("HEARTBEAT", timeout, |f| match &f.message {
+            Some(MavMessage::HEARTBEAT(h)) => Some((h.clone(), f.header.system_id)),
+            _ => None,
+        })?;
+        self.target = u8::try_from(hb.1).unwrap_or(1);
+        Ok(hb.0)
+    }
+
+    /// COMMAND_LONG and its COMMAND_ACK result (MAV_RESULT value).
+    ///
+    /// # Errors
+    /// No ACK within 2 s.
+    pub fn command(&mut self, command: u16, params: [f32; 7]) -> anyhow::Result<u8> {
+        let mut p = Vec::with_capacity(33);
+        for v in params {
+            p.extend_from_slice(&v.to_le_bytes());
+        }
+        p.extend_from_slice(&command.to_le_bytes());
+        p.extend_from_slice(&[self.target, 1, 0]);
+        self.send_out(&Outbound::Raw {
+            msg_id: raw::COMMAND_LONG_ID,
+            payload: p,
+        })?;
+        self.expect(
+            &format!("COMMAND_ACK for {command}"),
+            Duration::from_secs(2),
+            |f| {
+                (f.msg_id == raw::COMMAND_ACK_ID
+                    && u16::from_le_bytes([f.payload[0], f.payload[1]]) == command)
+                    .then_some(f.payload[2])
+            },
+        )
+    }
+
+    /// MAV_CMD_REQUEST_MESSAGE; returns the ACK result.
+    ///
+    /// # Errors
+    /// As [`GroundStation::command`].
+    pub fn request_message(&mut self, msg_id: u32, p2: f32) -> anyhow::Result<u8> {
+        self.command(512, [msg_id as f32, p2, 0.0, 0.0, 0.0, 0.0, 0.0])
+    }
+
+    /// QGC's connect sequence: AUTOPILOT_VERSION, PROTOCOL_VERSION, AVAILABLE_MODES, the full
+    /// parameter list, then mission, fence and rally downloads.
+    ///
+    /// # Errors
+    /// Any step that times out or is refused.
+    pub fn connect(&mut self) -> anyhow::Result<ConnectReport> {
+        self.wait_heartbeat(Duration::from_secs(5))?;
+        anyhow::ensure!(
+            self.request_message(148, 0.0)? == 0,
+            "AUTOPILOT_VERSION refused"
+        );
+        let version = self.expect("AUTOPILOT_VERSION", Duration::from_secs(2), |f| {
+            match &f.message {
+                Some(MavMessage::AUTOPILOT_VERSION(v)) => Some(v.clone()),
+                _ => None,
+            }
+        })?;
+        anyhow::ensure!(
+            self.request_message(300, 0.0)? == 0,
+            "PROTOCOL_VERSION refused"
+        );
+        self.expect("PROTOCOL_VERSION", Duration::from_secs(2), |f| {
+            matches!(&f.message, Some(MavMessage::PROTOCOL_VERSION(_))).then_some(())
+        })?;
+        anyhow::ensure!(
+            self.request_message(435, 0.0)? == 0,
+            "AVAILABLE_MODES refused"
+        );
+        let mut modes = BTreeMap::new();
+        loop {
+            let m = self.expect("AVAILABLE_MODES", Duration::from_secs(2), |f| {
+                match &f.message {
+                    Some(MavMessage::AVAILABLE_MODES(m)) => Some(m.clone()),
+                    _ => None,
+                }
+            })?;
+            let n = m.number_modes;
+            modes.insert(m.mode_index, m);
+            if modes.len() >= usize::from(n) {
+                break;
+            }
+        }
+        let params = self.param_list()?;
+        let fence_rally = version
+            .capabilities
+            .contains(MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_MISSION_FENCE);
+        let mission = self.download(0)?;
+        let (fence, rally) = if fence_rally {
+            (self.download(1)?, self.download(2)?)
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        Ok(ConnectReport {
+            version,
+            modes,
+            params,
+            plans: [mission, fence, rally],
+        })
+    }
+
+    /// PARAM_REQUEST_LIST, collecting every PARAM_VALUE; missing ones re-read by index as QGC does.
+    ///
+    /// # Errors
+    /// Parameters still missing after the retries.
+    pub fn param_list(&mut self) -> anyhow::Result<BTreeMap<String, f32>> {
+        self.send(MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
+            target_system: self.target,
+            target_component: 1,
+        }))?;
+        let mut got: BTreeMap<u16, (String, f32)> = BTreeMap::new();
+        let mut count = None;
+        for _round in 0..3 {
+            while let Ok(p) = self.expect("PARAM_VALUE", Duration::from_millis(500), |f| {
+                match &f.message {
+                    Some(MavMessage::PARAM_VALUE(p)) => Some(p.clone()),
+                    _ => None,
+                }
+            }) {
+                count = Some(p.param_count);
+                got.insert(
+                    p.param_index,
+                    (p.param_id.to_str().unwrap_or("").to_owned(), p.param_value),
+                );
+                if got.len() == usize::from(p.param_count) {
+                    break;
+                }
+            }
+            let Some(n) = count else {
+                bail!("no PARAM_VALUE at all")
+            };
+            let missing: Vec<u16> = (0..n).filter(|i| !got.contains_key(i)).collect();
+            if missing.is_empty() {
+                return Ok(got.into_values().collect());
+            }
+            for i in missing {
+                self.send(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+                    param_index: i as i16,
+                    target_system: self.target,
+                    target_component: 1,
+                    param_id: "".into(),
+                }))?;
+            }
+        }
+        bail!(
+            "parameters missing after retries: have {} of {count:?}",
+            got.len()
+        )
+    }
+
+    /// PARAM_SET and the echoed value.
+    ///
+    /// # Errors
+    /// No echo within 2 s.
+    pub fn param_set(&mut self, name: &str, value: f32) -> anyhow::Result<f32> {
+        self.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
+            param_value: value,
+            target_system: self.target,
+            target_component: 1,
+            param_id: name.into(),
+            param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+        }))?;
+        let name = name.to_owned();
+        self.expect("PARAM_VALUE echo", Duration::from_secs(2), |f| {
+            match &f.message {
+                Some(MavMessage::PARAM_VALUE(p)) if p.param_id.to_str().unwrap_or("") == name => {
+                    Some(p.param_value)
+                }
+                _ => None,
+            }
+        })
+    }
+
+    fn mission_type(t: u8) -> MavMissionType {
+        match t {
+            1 => MavMissionType::MAV_MISSION_TYPE_FENCE,
+            2 => MavMissionType::MAV_MISSION_TYPE_RALLY,
+            _ => MavMissionType::MAV_MISSION_TYPE_MISSION,
+        }
+    }
+
+    /// Mission download in QGC's order: REQUEST_LIST → COUNT → REQUEST_INT each → ACK.
+    ///
+    /// # Errors
+    /// A step that times out.
+    pub fn download(&mut self, mission_type: u8) -> anyhow::Result<Vec<ItemInt>> {
+        let mt = Self::mission_type(mission_type);
+        self.send(MavMessage::MISSION_REQUEST_LIST(
+            MISSION_REQUEST_LIST_DATA {
+                target_system: self.target,
+                target_component: 1,
+                mission_type: mt,
+            },
+        ))?;
+        let count = self.expect("MISSION_COUNT", Duration::from_secs(2), |f| {
+            match &f.message {
+                Some(MavMessage::MISSION_COUNT(c)) if c.mission_type == mt => Some(c.count),
+                _ => None,
+            }
+        })?;
+        let mut items = Vec::new();
+        for seq in 0..count {
+            self.send(MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
+                seq,
+                target_system: self.target,
+                target_component: 1,
+                mission_type: mt,
+            }))?;
+            let item = self.expect(
+                &format!("MISSION_ITEM_INT {seq}"),
+                Duration::from_secs(2),
+                |f| {
+                    (f.msg_id == raw::MISSION_ITEM_INT_ID)
+                        .then(|| raw::item_from_payload(&f.payload).0)
+                        .filter(|w| w.seq == seq && w.mission_type == mission_type)
+                },
+            )?;
+            items.push(item);
+        }
+        self.send(MavMessage::MISSION_ACK(MISSION_ACK_DATA {
+            target_system: self.target,
+            target_component: 1,
+            mavtype: MavMissionResult::MAV_MISSION_ACCEPTED,
+            mission_type: mt,
+            opaque_id: 0,
+        }))?;
+        Ok(items)
+    }
+
+    /// Mission upload in QGC's order: COUNT → answer each REQUEST_INT → the final MISSION_ACK.
+    /// Returns the ACK's MAV_MISSION_RESULT value.
+    ///
+    /// # Errors
+    /// A step that times out.
+    pub fn upload(&mut self, mission_type: u8, items: &[ItemInt]) -> anyhow::Result<u8> {
+        let mt = Self::mission_type(mission_type);
+        self.send(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+            count: items.len() as u16,
+            target_system: self.target,
+            target_component: 1,
+            mission_type: mt,
+            opaque_id: 0,
+        }))?;
+        loop {
+            let next = self.expect(
+                "MISSION_REQUEST_INT or MISSION_ACK",
+                Duration::from_secs(3),
+                |f| match &f.message {
+                    Some(MavMessage::MISSION_REQUEST_INT(r)) if r.mission_type == mt => {
+                        Some(Err(r.seq))
+                    }
+                    Some(MavMessage::MISSION_ACK(a)) if a.mission_type == mt => {
+                        Some(Ok(a.mavtype as u8))
+                    }
+                    _ => None,
+                },
+            )?;
+            match next {
+                Ok(result) => return Ok(result),
+                Err(seq) => {
+                    let w = items
+                        .get(usize::from(seq))
+                        .context("vehicle requested an item we do not have")?;
+                    let item = ItemInt {
+                        seq,
+                        mission_type,
+                        ..*w
+                    };
+                    self.send_out(&Outbound::Raw {
+                        msg_id: raw::MISSION_ITEM_INT_ID,
+                        payload: raw::item_to_payload(&item, (self.target, 1)),
+                    })?;
+                }
+            }
+        }
+    }
+
+    /// Frames of `msg_id` received in the last `window` (by arrival time).
+    #[must_use]
+    pub fn count_since(&self, msg_id: u32, since: Instant) -> usize {
+        self.log
+            .iter()
+            .filter(|r| r.at >= since && r.frame.msg_id == msg_id)
+            .count()
+    }
+
+    /// STATUSTEXT lines received so far.
+    #[must_use]
+    pub fn texts(&self) -> Vec<String> {
+        self.log
+            .iter()
+            .filter_map(|r| match &r.frame.message {
+                Some(MavMessage::STATUSTEXT(s)) => Some(s.text.to_str().unwrap_or("").to_owned()),
+                _ => None,
+            })
+            .collect()
+    }
+}
