@@ -7,6 +7,7 @@
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
 pub mod actuation;
+pub mod allocation;
 pub mod boatlink;
 pub mod frames;
 pub mod gcs;

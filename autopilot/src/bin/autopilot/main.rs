@@ -1,5 +1,6 @@
 //! `autopilot`: the daemon and its command-line tools.
 
+mod allocate;
 mod daemon;
 mod lidar;
 mod plan;
@@ -25,6 +26,8 @@ enum Command {
     Lidar(lidar::Args),
     /// Plan a path on a map, or run a Moving AI scenario file.
     Plan(plan::Args),
+    /// Thrust allocation of one τ in a mode, or a benchmark of every mode.
+    Allocate(allocate::Args),
 }
 
 fn main() -> anyhow::Result<ExitCode> {
@@ -34,5 +37,6 @@ fn main() -> anyhow::Result<ExitCode> {
         None => daemon::run(cli.daemon),
         Some(Command::Lidar(args)) => lidar::run(args),
         Some(Command::Plan(args)) => plan::run(args),
+        Some(Command::Allocate(args)) => allocate::run(args),
     }
 }
