@@ -3,8 +3,8 @@
 //! sits at the hull centre, scans above the low obstacles and so sees occupied (red) cells
 //! only. Each beam is cast exactly through the grid (`lidar_ray.rs`).
 //!
-//! The revolution is taken from one pose (the pose at its end); motion during the 0.18 s
-//! revolution is not smeared into the scan.
+//! [`scan`] takes the revolution from one pose; [`scan_moving`] interpolates the pose over the
+//! 0.18 s revolution so that motion distorts the scan like the real sensor's.
 
 use crate::noise::{chance, standard_normal};
 use crate::world::World;
@@ -87,13 +87,34 @@ pub fn scan(
     stamp: Instant,
     rng: &mut impl Rng,
 ) -> Scan {
+    scan_moving(world, pose, pose, config, stamp, rng)
+}
+
+/// One revolution while the boat moves from `start` (pose when the revolution began) to `end`
+/// (pose at `stamp`, when it completed): beam k is cast from the pose interpolated at k/n
+/// of the way (heading the short way round), as the real sensor samples over 1/rotation_hz
+/// seconds. Angles stay in the body frame of each beam's own instant, so a consumer that takes
+/// the scan as taken at `end` sees the motion distortion a real lidar shows.
+pub fn scan_moving(
+    world: &World,
+    start: PoseNed,
+    end: PoseNed,
+    config: &LidarConfig,
+    stamp: Instant,
+    rng: &mut impl Rng,
+) -> Scan {
     let n = config.beams_per_revolution();
     let step = std::f64::consts::TAU / n as f64;
+    let turn = wrap_pi(end.psi_rad - start.psi_rad);
     let beams = (0..n)
         .map(|k| {
+            let f = k as f64 / n as f64;
+            let x = start.x_m + (end.x_m - start.x_m) * f;
+            let y = start.y_m + (end.y_m - start.y_m) * f;
+            let psi = start.psi_rad + turn * f;
             let angle = wrap_pi(k as f64 * step);
             let range = world
-                .cast_lidar_ray(pose.x_m, pose.y_m, pose.psi_rad + angle, config.range_max_m)
+                .cast_lidar_ray(x, y, psi + angle, config.range_max_m)
                 .and_then(|d| measured(d, config, rng));
             Beam {
                 angle_body_rad: angle,
@@ -268,5 +289,25 @@ mod tests {
         if let Some(r) = a.beams[0].range_m {
             assert!((r - 1.0).abs() < 0.035, "{r}");
         }
+    }
+
+    #[test]
+    fn moving_scan_samples_along_the_path() {
+        // North wall at x ≥ 4.0 m; the boat moves from x = 2.0 to x = 3.0 during the turn.
+        let w = world_from(|r, _| if r < 20 { '#' } else { '.' });
+        let cfg = LidarConfig::default().ideal();
+        let (a, b) = (PoseNed::new(2.0, 2.5, 0.0), PoseNed::new(3.0, 2.5, 0.0));
+        let s = scan_moving(&w, a, b, &cfg, Instant::ZERO, &mut rng());
+        // Beam 0 at the start: 2.0 m; a still scan from the end would say 1.0 m (1 mm).
+        assert!((s.beams[0].range_m.unwrap() - 2.0).abs() < 1e-3);
+        let still = scan(&w, b, &cfg, Instant::ZERO, &mut rng());
+        assert!((still.beams[0].range_m.unwrap() - 1.0).abs() < 1e-3);
+        // The last beam (just left of the bow) is cast from almost the end pose.
+        let last = s.beams[s.beams.len() - 1];
+        let want = 1.0 / last.angle_body_rad.cos() + 1.0 / 364.0 / last.angle_body_rad.cos();
+        assert!(
+            (last.range_m.unwrap() - want).abs() < 1e-3,
+            "{last:?} vs {want}"
+        );
     }
 }
