@@ -9,6 +9,7 @@
 pub mod actuation;
 pub mod allocation;
 pub mod boatlink;
+pub mod explore;
 pub mod frames;
 pub mod gcs;
 pub mod lidar;

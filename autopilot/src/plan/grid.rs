@@ -62,14 +62,14 @@ pub enum PlanError {
     Unreachable,
 }
 
-/// The cost model one query runs on.
-struct Weights<'a> {
-    cost: &'a CostMap,
+/// The cost model one query runs on (shared with the heading-aware planner).
+pub(crate) struct Weights<'a> {
+    pub(crate) cost: &'a CostMap,
     /// Inflated cells at least this far from obstacles are allowed (start/goal inside the
     /// inflation may leave/enter it without getting closer to obstacles than they are).
-    d_allow_m: f64,
-    unknown: Option<f64>,
-    heading: Option<(HeadingCost, PoseNed)>,
+    pub(crate) d_allow_m: f64,
+    pub(crate) unknown: Option<f64>,
+    pub(crate) heading: Option<(HeadingCost, PoseNed)>,
 }
 
 impl CellWeight for Weights<'_> {

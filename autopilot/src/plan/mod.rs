@@ -3,6 +3,8 @@
 //! - [`astar`]: the optimal 8-connected A* core on flat arrays (also the Moving AI runner's).
 //! - [`Planner`]: plans on a [`crate::map::CostMap`] from the vessel pose to a goal point and
 //!   returns a [`Path`] of NED points (shortcut, then re-discretised at a fixed spacing).
+//! - [`HybridPlanner`]: heading-aware Hybrid A* on (x, y, ψ) with a minimum turning radius and a
+//!   Dubins shot to the goal pose ([`dubins`]), for modes that cannot move sideways.
 //! - [`scen`]: Moving AI `.scen` files and octile queries.
 //! - [`setpoint`]: the look-ahead point on the path the LOS steering aims at (thesis 5.2.1).
 //!
@@ -16,13 +18,16 @@
 //! ```
 
 pub mod astar;
+pub mod dubins;
 mod grid;
 pub mod heap;
+mod hybrid;
 mod path;
 pub mod scen;
 pub mod setpoint;
 
 pub use grid::{PlanError, Planner, PlannerParams};
+pub use hybrid::{HybridParams, HybridPlanner, PosePath};
 pub use path::{resample, Path, PointNed};
 
 #[cfg(test)]
