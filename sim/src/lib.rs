@@ -33,6 +33,7 @@ pub mod boatlink;
 mod collision;
 pub mod hull;
 pub mod lidar;
+pub mod lidar_emu;
 mod lidar_ray;
 mod noise;
 pub mod plot;

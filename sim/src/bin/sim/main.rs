@@ -5,6 +5,7 @@ mod map;
 mod map_args;
 mod open_loop;
 mod scan;
+mod serve;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -25,6 +26,9 @@ enum Command {
     Scan(scan::Args),
     /// Describe a map.
     Map(map::Args),
+    /// Real-time SITL with the firmware in the loop: boat link and emulated RPLidar served on
+    /// pseudo-terminals (or the boat link on UDP).
+    Serve(serve::Args),
 }
 
 fn main() -> ExitCode {
@@ -47,6 +51,7 @@ fn main() -> ExitCode {
         Command::OpenLoop(args) => open_loop::run(args),
         Command::Scan(args) => scan::run(args),
         Command::Map(args) => map::run(args),
+        Command::Serve(args) => serve::run(args),
     };
     match result {
         Ok(code) => code,
