@@ -22,30 +22,33 @@ fn start(name: &str) -> (Daemon, GroundStation, Options) {
     (Daemon::start(&opts), gs, opts)
 }
 
-/// Degrees to degE7 through the one conversion module.
-fn e7(deg: f64) -> i32 {
-    mav_dialect::units::rad_to_deg_e7(mav_dialect::units::deg_to_rad(deg)).unwrap()
-}
-
 fn mission() -> Vec<ItemInt> {
-    // Three items near the default origin (63.4389 N, 10.3996 E), the last a dock by heading 90°.
-    let wp = |seq: u16, dn: f64, de: f64, yaw: f32| ItemInt {
-        seq,
-        current: u8::from(seq == 0), // QGC marks the first item current
-        frame: frame::GLOBAL_RELATIVE_ALT_INT,
-        command: cmd::NAV_WAYPOINT,
-        autocontinue: 1,
-        param2: 0.3,
-        param4: yaw,
-        x: e7(63.4389 + dn),
-        y: e7(10.3996 + de),
-        mission_type: 0,
-        ..ItemInt::default()
+    // Three items in the bundled harbour, placed through the default origin (ORIGIN_LAT/LON):
+    // two waypoints north of the start (8, 10) and a dock by heading 90° at berth pier1-north.
+    let origin = mission::FlatEarth::new(
+        mav_dialect::units::deg_to_rad(63.4389),
+        mav_dialect::units::deg_to_rad(10.3996),
+    );
+    let wp = |seq: u16, north_m: f64, east_m: f64, yaw: f32| {
+        let (lat, lon) = origin.to_geodetic(mission::PointNed::new(north_m, east_m));
+        ItemInt {
+            seq,
+            current: u8::from(seq == 0), // QGC marks the first item current
+            frame: frame::GLOBAL_RELATIVE_ALT_INT,
+            command: cmd::NAV_WAYPOINT,
+            autocontinue: 1,
+            param2: 0.3,
+            param4: yaw,
+            x: mav_dialect::units::rad_to_deg_e7(lat).unwrap(),
+            y: mav_dialect::units::rad_to_deg_e7(lon).unwrap(),
+            mission_type: 0,
+            ..ItemInt::default()
+        }
     };
     vec![
-        wp(0, 0.00005, 0.00005, f32::NAN),
-        wp(1, 0.0001, 0.00005, f32::NAN),
-        wp(2, 0.0001, 0.0001, 90.0),
+        wp(0, 10.0, 10.0, f32::NAN),
+        wp(1, 13.0, 10.0, f32::NAN),
+        wp(2, 17.42, 9.3, 90.0),
     ]
 }
 

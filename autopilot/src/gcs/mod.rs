@@ -12,6 +12,7 @@
 //!   receiving side.
 //! - [`vehicle`]: the seam to the autopilot core loop ([`Vehicle`], [`VehicleState`],
 //!   [`VehicleCommand`]) and the stand-in [`HoldVehicle`].
+//! - [`terrain_query`]: `mission::MapQuery` over the static terrain (stand-in for the planner).
 //! - [`tlog`]: the `.tlog` format.
 //!
 //! ```
@@ -38,6 +39,7 @@ pub mod raw;
 mod requests;
 pub mod streams;
 pub mod telemetry;
+pub mod terrain_query;
 pub mod tiles;
 pub mod tlog;
 pub mod vehicle;

@@ -291,6 +291,10 @@ async fn serve(
         HashMap::new();
     let mut udp_stats = frame::DecodeStats::default();
     let tiles = TerrainTiles(&map);
+    // Validation against the terrain until the planner's map is wired in (hull radius: thesis
+    // sec. 2.1, 0.274 m; the vessel model's default).
+    let start = vehicle_start(&vehicle);
+    let query = autopilot::gcs::terrain_query::TerrainQuery::new(&map, 0.274, start);
     let t0 = tokio::time::Instant::now();
     let mut seq: u8 = 0;
     let mut send_errors: u64 = 0;
@@ -299,7 +303,7 @@ async fn serve(
         let deadline = t0 + gcs.poll_at(now);
         let mut ctx = Context {
             vehicle: &mut vehicle,
-            map: None,
+            map: Some(&query),
             tiles: Some(&tiles),
         };
         let mut received = Vec::new();
@@ -388,6 +392,12 @@ async fn serve(
         gcs.stats.decode.frames, gcs.stats.decode.dropped, gcs.stats.decode.junk_bytes
     );
     Ok(())
+}
+
+fn vehicle_start(v: &HoldVehicle) -> mission::PointNed {
+    use autopilot::gcs::Vehicle as _;
+    let s = v.state();
+    mission::PointNed::new(s.pose.x_m, s.pose.y_m)
 }
 
 fn unix_us() -> u64 {
