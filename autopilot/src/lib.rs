@@ -14,6 +14,7 @@ pub mod frames;
 pub mod gcs;
 pub mod lidar;
 pub mod map;
+pub mod pilot;
 pub mod plan;
 pub mod sensors;
 pub mod time;

@@ -39,6 +39,7 @@ mod noise;
 pub mod plot;
 mod raycast;
 pub mod report;
+pub mod runner;
 pub mod scenario;
 pub mod thrusters;
 pub mod ultrasonic;

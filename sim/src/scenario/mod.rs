@@ -3,15 +3,15 @@
 //!
 //! ```toml
 //! map = "harbour"            # bundled name, or a file (PNG / Moving AI .map / .txt)
-//! resolution = 0.1           # m per cell
-//! origin = [0.0, 0.0]        # south-west corner, m
+//! resolution = 0.1           # m per cell (default: the bundled map's, 0.1 for files)
+//! origin = [0.0, 0.0]        # south-west corner, m (default: the bundled map's, [0, 0])
 //! start = [5.0, 3.0, 0.0]    # x m, y m, heading deg (default: the map's start pose)
 //! mode = "fixed"             # fixed | 1 | 2 | 3 | 4
 //! seed = 7
 //! explore_first = false
 //! time_limit_s = 600
 //! mission = "dock.plan"      # a QGC .plan, or instead inline [[items]] (see `items`)
-//! current = [0.02, 0.0]      # optional: water current, north / east [m/s]
+//! current = [0.0, 0.0]       # water current, north / east [m/s]; only zero until the hull models it
 //! [noise]                    # optional; every key has the simulator's default
 //! enabled = true
 //! pose_sigma_m = 0.01
@@ -54,48 +54,7 @@ pub enum ScenarioError {
 }
 
 /// The allocation mode a scenario runs (thesis ch. 4): `fixed`, `1`, `2`, `3`, `4`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum Mode {
-    /// All three thrusters fixed tangentially (thesis 4.1).
-    Fixed,
-    /// Bow thruster and two stern azimuths (4.2.1).
-    Mode1,
-    /// Two stern azimuths (4.2.2).
-    Mode2,
-    /// Bow thruster and one combined stern azimuth (4.2.3).
-    Mode3,
-    /// One combined stern azimuth (4.2.4), underactuated.
-    Mode4,
-}
-
-impl Mode {
-    /// All modes, fixed first.
-    pub const ALL: [Mode; 5] = [
-        Mode::Fixed,
-        Mode::Mode1,
-        Mode::Mode2,
-        Mode::Mode3,
-        Mode::Mode4,
-    ];
-
-    /// `fixed`, `1`, `2`, `3` or `4`.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Mode::Fixed => "fixed",
-            Mode::Mode1 => "1",
-            Mode::Mode2 => "2",
-            Mode::Mode3 => "3",
-            Mode::Mode4 => "4",
-        }
-    }
-
-    /// Parses `fixed`, `1`..`4` (as on the command line).
-    #[must_use]
-    pub fn parse(s: &str) -> Option<Mode> {
-        Mode::ALL.into_iter().find(|m| m.name() == s.trim())
-    }
-}
+pub use autopilot::allocation::Mode;
 
 /// Which map to load.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -146,10 +105,11 @@ pub struct Scenario {
     pub name: String,
     /// The map.
     pub map: MapSource,
-    /// Cell size [m].
-    pub resolution_m: f64,
-    /// World position of the map's south-west corner, north / east [m].
-    pub origin_ned: [f64; 2],
+    /// Cell size [m]; `None`: the bundled map's own, or 0.1 for a file.
+    pub resolution_m: Option<f64>,
+    /// World position of the map's south-west corner, north / east [m]; `None`: the bundled
+    /// map's own, or [0, 0] for a file.
+    pub origin_ned: Option<[f64; 2]>,
     /// Start pose; `None` means the map's own start pose.
     pub start: Option<PoseNed>,
     /// Allocation mode.
@@ -251,26 +211,18 @@ impl Scenario {
         };
         let resolution_m = get("resolution")
             .map(|v| positive("resolution", v))
-            .transpose()?
-            .unwrap_or(0.1);
+            .transpose()?;
         let origin_ned = get("origin")
             .map(|v| numbers::<2>("origin", v))
-            .transpose()?
-            .unwrap_or([0.0, 0.0]);
+            .transpose()?;
         let start = get("start")
             .map(|v| numbers::<3>("start", v))
             .transpose()?
             .map(|[x, y, h]| PoseNed::new(x, y, h.to_radians()));
         let mode = match get("mode") {
             None => Mode::Fixed,
-            Some(toml::Value::Integer(i)) => Mode::parse(&i.to_string())
-                .ok_or_else(|| bad("mode", format!("unknown mode {i} (fixed, 1, 2, 3 or 4)")))?,
-            Some(v) => {
-                let s = string("mode", v)?;
-                Mode::parse(s).ok_or_else(|| {
-                    bad("mode", format!("unknown mode {s:?} (fixed, 1, 2, 3 or 4)"))
-                })?
-            }
+            Some(toml::Value::Integer(i)) => parse_mode(&i.to_string())?,
+            Some(v) => parse_mode(string("mode", v)?)?,
         };
         let seed = get("seed")
             .map(|v| unsigned("seed", v))
@@ -288,6 +240,13 @@ impl Scenario {
             .map(|v| numbers::<2>("current", v))
             .transpose()?
             .unwrap_or([0.0, 0.0]);
+        if current_ned_mps != [0.0, 0.0] {
+            // The simulated hull (sim::hull) has no current term yet: refuse rather than ignore.
+            return Err(bad(
+                "current",
+                "a water current is not modelled by the simulator yet; use [0, 0]",
+            ));
+        }
         let pose_rate_hz = get("pose_rate_hz")
             .map(|v| in_range("pose_rate_hz", v, 1.0, 100.0))
             .transpose()?
@@ -361,6 +320,14 @@ impl Scenario {
             pose_rate_hz,
         })
     }
+}
+
+fn parse_mode(s: &str) -> Result<Mode, ScenarioError> {
+    // Only the documented names: fixed, 1, 2, 3, 4.
+    Mode::ALL
+        .into_iter()
+        .find(|m| m.name() == s.trim())
+        .ok_or_else(|| bad("mode", format!("unknown mode {s:?} (fixed, 1, 2, 3 or 4)")))
 }
 
 fn parse_noise(t: &toml::Table) -> Result<Noise, ScenarioError> {

@@ -70,7 +70,8 @@ fn defaults_and_relative_paths() {
     assert_eq!(s.map, MapSource::File(PathBuf::from("/scen/maps/pier.png")));
     assert_eq!(s.mode, Mode::Mode3);
     assert_eq!(s.start, None);
-    assert!((s.resolution_m - 0.1).abs() < 1e-12);
+    assert_eq!(s.resolution_m, None);
+    assert_eq!(s.origin_ned, None);
     assert!((s.time_limit_s - 600.0).abs() < 1e-12);
     assert!(s.noise.enabled);
     let off = parse("map = \"open\"\nexplore_first = true\nnoise = false\n").unwrap();
@@ -102,6 +103,7 @@ fn every_bad_field_is_named() {
         ("map = \"open\"\n[[items]]\nkind = \"hold\"", "items[0].seconds"),
         ("map = \"open\"\n[[items]]\nkind = \"waypoint\"\nposition = [1, 2]\nspeed = 3", "items[0].speed"),
         ("map = \"open\"\nmission = \"dock.plan\"", "mission"),
+        ("map = \"open\"\nexplore_first = true\ncurrent = [0.1, 0]", "current"),
     ];
     for (text, field) in cases {
         assert_eq!(field_of(text), *field, "for:\n{text}");

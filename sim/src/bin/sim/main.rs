@@ -1,9 +1,12 @@
 //! `sim`: the simulator's command line. Each subcommand lives in its own file; bad flags or
 //! files print one line on stderr and exit with code 2.
 
+mod bench;
+mod demo;
 mod map;
 mod map_args;
 mod open_loop;
+mod run;
 mod scan;
 mod serve;
 
@@ -29,6 +32,12 @@ enum Command {
     /// Real-time SITL with the firmware in the loop: boat link and emulated RPLidar served on
     /// pseudo-terminals (or the boat link on UDP).
     Serve(serve::Args),
+    /// Run one scenario file lock-step and write its report folder.
+    Run(run::Args),
+    /// The demo: explore the harbour, dock with a heading, take off, dock by side.
+    Demo(demo::Args),
+    /// Docking success per allocation mode on random berths, in parallel.
+    Bench(bench::Args),
 }
 
 fn main() -> ExitCode {
@@ -52,6 +61,9 @@ fn main() -> ExitCode {
         Command::Scan(args) => scan::run(args),
         Command::Map(args) => map::run(args),
         Command::Serve(args) => serve::run(args),
+        Command::Run(args) => run::run(args),
+        Command::Demo(args) => demo::run(args),
+        Command::Bench(args) => bench::run(args),
     };
     match result {
         Ok(code) => code,

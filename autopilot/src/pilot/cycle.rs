@@ -1,0 +1,209 @@
+//! [`Pilot`]: one control cycle of the autopilot.
+
+use super::io::{Activity, Event, Inputs, Outputs, Telemetry};
+use super::motion::{pd, Estimator, Gains};
+use super::navigation::{Navigation, ReplanPolicy};
+use super::sequence::{DockParams, Sequencer};
+use super::task::Task;
+use crate::actuation::ThrusterCommand;
+use crate::allocation::{self, Allocator, Mode, Outcome, Previous};
+use crate::frames::{ForceBody, PoseNed, VelocityBody};
+use crate::map::{CostParams, MapParams};
+use crate::plan::PlannerParams;
+use crate::time::Instant;
+use crate::vessel::VesselParams;
+use crate::world::GridGeometry;
+
+/// Everything a [`Pilot`] is built from.
+#[derive(Debug, Clone)]
+pub struct PilotConfig {
+    /// Extent and resolution of the map the pilot keeps.
+    pub geometry: GridGeometry,
+    /// The vessel.
+    pub vessel: VesselParams,
+    /// Allocation mode.
+    pub mode: Mode,
+    /// The mission.
+    pub tasks: Vec<Task>,
+    /// Map-layer parameters.
+    pub map: MapParams,
+    /// Cost-map parameters.
+    pub cost: CostParams,
+    /// Planner parameters.
+    pub planner: PlannerParams,
+    /// When to replan.
+    pub replan: ReplanPolicy,
+    /// Allocation parameters (layout and limits are taken from `vessel` by [`PilotConfig::new`]).
+    pub allocation: allocation::Config,
+    /// PD gains (eq. 5.5).
+    pub gains: Gains,
+    /// Docking and path-following parameters.
+    pub dock: DockParams,
+}
+
+impl PilotConfig {
+    /// Defaults for everything but the map, vessel, mode and mission.
+    #[must_use]
+    pub fn new(geometry: GridGeometry, vessel: VesselParams, mode: Mode, tasks: Vec<Task>) -> Self {
+        let mut alloc = allocation::Config {
+            layout: vessel.layout,
+            ..Default::default()
+        };
+        alloc.limits.thrust_max_n = vessel
+            .limits
+            .max_forward_thrust_n
+            .min(vessel.limits.max_reverse_thrust_n);
+        alloc.limits.angle_rate_rad_per_s = vessel.limits.servo_rate_radps;
+        Self {
+            geometry,
+            vessel,
+            mode,
+            tasks,
+            map: MapParams::default(),
+            cost: CostParams::default(),
+            planner: PlannerParams::default(),
+            replan: ReplanPolicy::default(),
+            allocation: alloc,
+            gains: Gains::default(),
+            dock: DockParams::default(),
+        }
+    }
+}
+
+/// Why a pilot could not be built.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PilotError {
+    /// The map could not be set up.
+    #[error("map: {0}")]
+    Map(#[from] crate::map::LayerError),
+    /// The allocator could not be set up.
+    #[error("allocation: {0}")]
+    Allocation(#[from] allocation::Error),
+}
+
+/// The autopilot core: call [`Pilot::step`] once per control cycle.
+pub struct Pilot {
+    nav: Navigation,
+    allocator: Box<dyn Allocator>,
+    sequencer: Sequencer,
+    estimator: Estimator,
+    gains: Gains,
+    last_step: Option<Instant>,
+    last_command: ThrusterCommand,
+    fallbacks: u64,
+}
+
+impl Pilot {
+    /// A pilot with an all-unknown map, at the first task.
+    ///
+    /// # Errors
+    /// [`PilotError`] for a bad map geometry or allocation parameters.
+    pub fn new(cfg: PilotConfig) -> Result<Self, PilotError> {
+        let nav = Navigation::new(cfg.geometry, cfg.map, cfg.cost, cfg.planner, cfg.replan)?;
+        let allocator = allocation::allocator_for(cfg.mode, cfg.allocation)?;
+        Ok(Self {
+            nav,
+            allocator,
+            sequencer: Sequencer::new(cfg.tasks, cfg.dock),
+            estimator: Estimator::default(),
+            gains: cfg.gains,
+            last_step: None,
+            last_command: ThrusterCommand::default(),
+            fallbacks: 0,
+        })
+    }
+
+    /// The navigation stage (map, cost map, path).
+    #[must_use]
+    pub fn navigation(&self) -> &Navigation {
+        &self.nav
+    }
+
+    /// One control cycle at time `now`.
+    pub fn step(&mut self, now: Instant, inputs: &Inputs<'_>) -> Outputs {
+        let mut events = Vec::new();
+        if let Some(m) = inputs.pose {
+            self.estimator.update(m.stamp, m.pose);
+        }
+        let dt_s = self
+            .last_step
+            .map_or(0.0, |t| now.saturating_since(t).as_secs_f64());
+        self.last_step = Some(now);
+        let Some(pose) = self.estimator.pose(now) else {
+            self.last_command = ThrusterCommand::default();
+            return self.outputs(
+                Activity::WaitingForPose,
+                None,
+                None,
+                ForceBody::default(),
+                ForceBody::default(),
+                events,
+            );
+        };
+        let velocity = self.estimator.velocity();
+        // Map update → cost map (rebuilt on change) → sequencer (plans on demand) → PD → allocation.
+        self.nav.sense(pose, inputs.scan, inputs.ranges);
+        self.nav.refresh_cost(now);
+        let demand = self
+            .sequencer
+            .step(now, pose, velocity, &mut self.nav, &mut events);
+        let tau = pd(demand.setpoint, pose, velocity, &self.gains);
+        // Rate limits act on the command sent last cycle, not on the thrusters' lagged state
+        // (`inputs.applied`, which is for the observer): limiting against the lagged state
+        // would slow every change by the motor's time constant and stall below its minimum
+        // thrust.
+        let previous = Previous {
+            command: self.last_command,
+            dt_s,
+        };
+        let a = self
+            .allocator
+            .allocate(tau, (dt_s > 0.0).then_some(&previous));
+        if !matches!(a.outcome, Outcome::Solved | Outcome::Clamped) {
+            self.fallbacks += 1;
+        }
+        self.last_command = a.command;
+        let mut out = self.outputs(
+            demand.activity,
+            Some((pose, velocity)),
+            Some(demand.setpoint),
+            tau,
+            a.tau_achieved,
+            events,
+        );
+        out.telemetry.item = self.sequencer.item();
+        out
+    }
+
+    fn outputs(
+        &self,
+        activity: Activity,
+        state: Option<(PoseNed, VelocityBody)>,
+        setpoint: Option<PoseNed>,
+        tau_desired: ForceBody,
+        tau_achieved: ForceBody,
+        events: Vec<Event>,
+    ) -> Outputs {
+        let (plans, failures) = self.nav.plan_counts();
+        let (pose, velocity) = state.unwrap_or_default();
+        Outputs {
+            command: self.last_command,
+            events,
+            telemetry: Telemetry {
+                activity,
+                item: self.sequencer.item(),
+                pose,
+                velocity,
+                setpoint,
+                tau_desired,
+                tau_achieved,
+                map_revision: self.nav.map().revision(),
+                plans,
+                plan_failures: failures,
+                allocation_fallbacks: self.fallbacks,
+                path_length_m: self.nav.path().map_or(0.0, |p| p.length_m),
+            },
+        }
+    }
+}
