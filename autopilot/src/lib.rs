@@ -9,9 +9,11 @@
 pub mod actuation;
 pub mod allocation;
 pub mod boatlink;
+pub mod control;
 pub mod explore;
 pub mod frames;
 pub mod gcs;
+pub mod guidance;
 pub mod lidar;
 pub mod map;
 pub mod pilot;

@@ -32,6 +32,22 @@ impl Default for Limits {
     }
 }
 
+impl Limits {
+    /// Limits from a vessel's thruster limits (`config/vessel.toml`). The allocator's thrust
+    /// bound is symmetric, so the weaker reverse thrust bounds both signs (conservative); the
+    /// thrust rate is f_max / T of the first-order motor lag, the servo rate as given.
+    #[must_use]
+    pub fn from_vessel(v: &crate::vessel::ThrusterLimits) -> Self {
+        let f = v.max_forward_thrust_n.min(v.max_reverse_thrust_n);
+        Self {
+            thrust_max_n: f,
+            thrust_rate_n_per_s: v.max_forward_thrust_n / v.thrust_time_constant_s.max(1e-3),
+            angle_rate_rad_per_s: v.servo_rate_radps,
+            ..Self::default()
+        }
+    }
+}
+
 /// Weights of the allocation cost ½ fᵀf + ½ k Σ wⱼ sⱼ² (thesis eq. 4.5-4.7, H = diag(I, kI)).
 ///
 /// Forces are scaled by `thrust_max_n` and the yaw row by r_t inside the solver, so the weights
