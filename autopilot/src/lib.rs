@@ -19,6 +19,7 @@ pub mod map;
 pub mod pilot;
 pub mod plan;
 pub mod sensors;
+pub mod slam;
 pub mod time;
 pub mod vessel;
 pub mod world;

@@ -1,0 +1,82 @@
+//! Gauss–Newton scan matching on one grid level (Kohlbrecher et al. 2011, eq. 7-13):
+//! minimise Σᵢ (1 − M(Sᵢ(ξ)))² over ξ = (x, y, ψ), where Sᵢ(ξ) puts body point i into the
+//! world frame at pose ξ and M is the bilinearly interpolated occupancy.
+
+use super::grid::OccupancyGrid;
+use crate::frames::PoseNed;
+use nalgebra::{Matrix3, Vector3};
+
+/// The normal equations at one pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Normal {
+    /// H = Σ Jᵢᵀ Jᵢ (Hector eq. 13).
+    pub hessian: Matrix3<f64>,
+    /// Σ Jᵢᵀ (1 − M(Sᵢ)).
+    pub gradient: Vector3<f64>,
+    /// Σ (1 − M(Sᵢ))².
+    pub residual_sq: f64,
+    /// Σ max(0, 2·M(Sᵢ) − 1): how many endpoints land on known-occupied cells.
+    pub occupied_sum: f64,
+    /// Points that could be evaluated.
+    pub count: usize,
+}
+
+/// Builds the normal equations for `points_body` at `pose`.
+pub(crate) fn normal_equations(
+    grid: &OccupancyGrid,
+    points_body: &[[f64; 2]],
+    pose: PoseNed,
+) -> Normal {
+    let (s, c) = pose.psi_rad.sin_cos();
+    let mut n = Normal {
+        hessian: Matrix3::zeros(),
+        gradient: Vector3::zeros(),
+        residual_sq: 0.0,
+        occupied_sum: 0.0,
+        count: 0,
+    };
+    for &[bx, by] in points_body {
+        let (x, y) = (pose.x_m + c * bx - s * by, pose.y_m + s * bx + c * by);
+        let Some((m, [gx, gy])) = grid.interpolate(x, y) else {
+            continue;
+        };
+        // ∂S/∂ψ for S = R(ψ)·b + t.
+        let (dx_dpsi, dy_dpsi) = (-s * bx - c * by, c * bx - s * by);
+        let j = Vector3::new(gx, gy, gx * dx_dpsi + gy * dy_dpsi);
+        let r = 1.0 - m;
+        n.hessian += j * j.transpose();
+        n.gradient += j * r;
+        n.residual_sq += r * r;
+        n.occupied_sum += (2.0 * m - 1.0).max(0.0);
+        n.count += 1;
+    }
+    n
+}
+
+/// Runs up to `iterations` Gauss–Newton steps from `start`; stops early when a step is
+/// below 1e-5 m and 1e-5 rad. `None` when the Hessian is singular (nothing to match) or the
+/// step is not finite.
+pub(crate) fn gauss_newton(
+    grid: &OccupancyGrid,
+    points_body: &[[f64; 2]],
+    start: PoseNed,
+    iterations: usize,
+) -> Option<PoseNed> {
+    let mut pose = start;
+    for _ in 0..iterations {
+        let n = normal_equations(grid, points_body, pose);
+        let step = n.hessian.cholesky()?.solve(&n.gradient);
+        if !step.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        pose = PoseNed::new(
+            pose.x_m + step[0],
+            pose.y_m + step[1],
+            pose.psi_rad + step[2],
+        );
+        if step[0].hypot(step[1]) < 1e-5 && step[2].abs() < 1e-5 {
+            break;
+        }
+    }
+    Some(pose)
+}

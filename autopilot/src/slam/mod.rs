@@ -1,0 +1,443 @@
+//! Lidar SLAM: Hector-style scan matching (Kohlbrecher et al. 2011) against a multi-resolution
+//! log-odds occupancy map, so that the boat localises from its lidar alone (thesis sec. 3.1.1:
+//! the Basin-relative frame is where SLAM starts).
+//!
+//! Each revolution is matched coarse-to-fine ([`SlamConfig::levels`] grids, each half the
+//! resolution of the previous) by Gauss–Newton on Σ(1 − M(Sᵢ(ξ)))² ([`matcher`]); the map is
+//! updated only after the pose moved [`SlamConfig::map_update_distance_m`] or turned
+//! [`SlamConfig::map_update_angle_rad`]. Every revolution returns an [`Outcome`] with a
+//! covariance from the Hessian and a [`Status`]: a poor match score or a jump beyond a bound
+//! is reported (and not trusted) rather than silently accepted; the failsafes read it.
+//!
+//! Pure core: no IO, no clock. Integration into the daemon and the scenario runner
+//! (`pose = "slam"`) is not done here.
+
+mod correlative;
+mod grid;
+mod matcher;
+
+pub use correlative::{correlative_match, CorrelativeWindow};
+pub use grid::{LogOddsParams, OccupancyGrid};
+
+use crate::frames::{wrap_pi, PoseNed};
+use crate::sensors::Scan;
+use crate::world::GridGeometry;
+use nalgebra::Matrix3;
+
+/// Largest number of cells of the finest level (64 Mi cells ≈ 512 MiB with the stamps).
+pub const MAX_CELLS: usize = 1 << 26;
+
+/// SLAM parameters.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SlamConfig {
+    /// Number of resolution levels (1-8); level k has cells 2ᵏ times the finest.
+    pub levels: usize,
+    /// Gauss–Newton iterations per level and revolution.
+    pub iterations: usize,
+    /// The map is updated once the pose moved this far from the last update [m].
+    pub map_update_distance_m: f64,
+    /// … or turned this much [rad].
+    pub map_update_angle_rad: f64,
+    /// Fewer valid beams than this and the revolution is not matched.
+    pub min_beams: usize,
+    /// Match score (mean of max(0, 2M − 1) over the beams, 0-1) below which the match is a
+    /// failure.
+    pub min_score: f64,
+    /// A match farther than this from the prediction is a jump, not trusted [m].
+    pub max_jump_m: f64,
+    /// … or turned more than this from it [rad].
+    pub max_jump_rad: f64,
+    /// Predict the next pose by repeating the last motion (no odometry hint given).
+    pub constant_velocity: bool,
+    /// Log-odds update of hits and passes.
+    pub log_odds: LogOddsParams,
+}
+
+impl Default for SlamConfig {
+    fn default() -> Self {
+        Self {
+            levels: 3,
+            iterations: 8,
+            map_update_distance_m: 0.2,
+            map_update_angle_rad: 0.15,
+            min_beams: 30,
+            min_score: 0.2,
+            max_jump_m: 0.5,
+            max_jump_rad: 0.5,
+            constant_velocity: true,
+            log_odds: LogOddsParams::default(),
+        }
+    }
+}
+
+/// Why SLAM cannot be set up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SlamError {
+    /// The map geometry is empty, too large or badly placed.
+    #[error("SLAM map geometry {rows}×{cols} at {resolution_m} m: {reason}")]
+    Geometry {
+        /// Rows of the finest level.
+        rows: usize,
+        /// Columns of the finest level.
+        cols: usize,
+        /// Cell size of the finest level [m].
+        resolution_m: f64,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// A parameter is out of its range.
+    #[error("SLAM parameter {name} = {value}: {expected}")]
+    Parameter {
+        /// The field of [`SlamConfig`].
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The allowed range.
+        expected: &'static str,
+    },
+}
+
+/// What one revolution gave.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum Status {
+    /// First revolution: the map was started at the initial pose.
+    Initialised,
+    /// Matched; the pose is the match.
+    Tracked,
+    /// Too few valid beams (empty, all `None`, non-finite, out of range): pose predicted.
+    TooFewBeams,
+    /// The match score was below [`SlamConfig::min_score`]: pose predicted, map not updated.
+    PoorMatch,
+    /// The match moved beyond [`SlamConfig::max_jump_m`] / `max_jump_rad` from the
+    /// prediction: pose predicted, map not updated.
+    Jump,
+    /// The normal equations were singular (nothing to match against): pose predicted.
+    Degenerate,
+}
+
+impl Status {
+    /// True when the pose is a match the map supports (initialised or tracked).
+    #[must_use]
+    pub const fn is_ok(self) -> bool {
+        matches!(self, Self::Initialised | Self::Tracked)
+    }
+}
+
+/// The result of one revolution.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome {
+    /// Pose estimate in the SLAM (map) frame.
+    pub pose: PoseNed,
+    /// Covariance of [x, y, ψ] [m², m², rad²]: σ̂²·H⁻¹ at the match on the finest level, σ̂² the
+    /// mean squared residual; a large diagonal (1e6) when the match failed.
+    pub covariance: Matrix3<f64>,
+    /// Match score, 0-1 (see [`SlamConfig::min_score`]).
+    pub score: f64,
+    /// What happened.
+    pub status: Status,
+    /// True when this revolution was integrated into the map.
+    pub map_updated: bool,
+}
+
+/// Counters since start, for the status report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+pub struct SlamCounters {
+    /// Revolutions given to [`Slam::update`].
+    pub revolutions: u64,
+    /// Revolutions matched.
+    pub tracked: u64,
+    /// Revolutions that failed (any status but initialised / tracked).
+    pub failed: u64,
+    /// Map updates.
+    pub map_updates: u64,
+}
+
+/// The SLAM state: the map levels and the current pose.
+#[derive(Debug, Clone)]
+pub struct Slam {
+    config: SlamConfig,
+    levels: Vec<OccupancyGrid>,
+    pose: PoseNed,
+    /// Last accepted motion [dx, dy, dψ] (world frame) for the constant-velocity prediction.
+    last_motion: [f64; 3],
+    last_map_pose: Option<PoseNed>,
+    counters: SlamCounters,
+}
+
+fn check(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), SlamError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(SlamError::Parameter {
+            name,
+            value,
+            expected,
+        })
+    }
+}
+
+impl Slam {
+    /// SLAM with an unknown map placed by `geometry` (the finest level) and the pose at the
+    /// origin with heading 0 (see [`Self::with_initial_pose`]).
+    ///
+    /// # Errors
+    /// [`SlamError::Geometry`] for an empty grid, more than [`MAX_CELLS`] cells or a bad
+    /// resolution / origin; [`SlamError::Parameter`] for a parameter out of range.
+    pub fn new(config: SlamConfig, geometry: GridGeometry) -> Result<Self, SlamError> {
+        let geo_err = |reason| SlamError::Geometry {
+            rows: geometry.rows,
+            cols: geometry.cols,
+            resolution_m: geometry.resolution_m,
+            reason,
+        };
+        if geometry.is_empty() {
+            return Err(geo_err("no cells"));
+        }
+        if geometry
+            .rows
+            .checked_mul(geometry.cols)
+            .is_none_or(|n| n > MAX_CELLS)
+        {
+            return Err(geo_err("too many cells"));
+        }
+        if !(geometry.resolution_m.is_finite() && geometry.resolution_m > 0.0) {
+            return Err(geo_err("resolution must be finite and positive"));
+        }
+        if !geometry.origin_ned.iter().all(|v| v.is_finite()) {
+            return Err(geo_err("origin must be finite"));
+        }
+        let c = &config;
+        check(
+            "levels",
+            c.levels as f64,
+            (1..=8).contains(&c.levels),
+            "1 to 8",
+        )?;
+        check(
+            "iterations",
+            c.iterations as f64,
+            (1..=100).contains(&c.iterations),
+            "1 to 100",
+        )?;
+        let d = c.map_update_distance_m;
+        check("map_update_distance_m", d, d >= 0.0, "≥ 0 m")?;
+        let a = c.map_update_angle_rad;
+        check("map_update_angle_rad", a, a >= 0.0, "≥ 0 rad")?;
+        check("min_beams", c.min_beams as f64, c.min_beams >= 3, "≥ 3")?;
+        check(
+            "min_score",
+            c.min_score,
+            (0.0..=1.0).contains(&c.min_score),
+            "0 to 1",
+        )?;
+        check("max_jump_m", c.max_jump_m, c.max_jump_m > 0.0, "> 0 m")?;
+        check(
+            "max_jump_rad",
+            c.max_jump_rad,
+            c.max_jump_rad > 0.0,
+            "> 0 rad",
+        )?;
+        let l = c.log_odds;
+        check("log_odds.hit", l.hit, l.hit > 0.0, "> 0")?;
+        check("log_odds.miss", l.miss, l.miss < 0.0, "< 0")?;
+        check("log_odds.clamp", l.clamp, l.clamp > 0.0, "> 0")?;
+        let levels = (0..config.levels)
+            .map(|k| {
+                let f = 1usize << k;
+                OccupancyGrid::unknown(GridGeometry::new(
+                    geometry.rows.div_ceil(f),
+                    geometry.cols.div_ceil(f),
+                    geometry.resolution_m * f as f64,
+                    geometry.origin_ned,
+                ))
+            })
+            .collect();
+        Ok(Self {
+            config,
+            levels,
+            pose: PoseNed::default(),
+            last_motion: [0.0; 3],
+            last_map_pose: None,
+            counters: SlamCounters::default(),
+        })
+    }
+
+    /// Sets the pose the first revolution is taken at (the SLAM frame's placement).
+    #[must_use]
+    pub fn with_initial_pose(mut self, pose: PoseNed) -> Self {
+        self.pose = pose;
+        self
+    }
+
+    /// The current pose estimate.
+    #[must_use]
+    pub fn pose(&self) -> PoseNed {
+        self.pose
+    }
+
+    /// The map levels, finest first.
+    #[must_use]
+    pub fn levels(&self) -> &[OccupancyGrid] {
+        &self.levels
+    }
+
+    /// Counters since start.
+    #[must_use]
+    pub fn counters(&self) -> SlamCounters {
+        self.counters
+    }
+
+    /// The parameters.
+    #[must_use]
+    pub fn config(&self) -> &SlamConfig {
+        &self.config
+    }
+
+    /// Processes one revolution. `odometry_hint` is a predicted pose in the SLAM frame at the
+    /// scan's stamp (e.g. dead reckoning); without it the last motion is repeated (or the last
+    /// pose kept, see [`SlamConfig::constant_velocity`]). Never panics on odd scans: they give
+    /// [`Status::TooFewBeams`].
+    pub fn update(&mut self, scan: &Scan, odometry_hint: Option<PoseNed>) -> Outcome {
+        self.counters.revolutions += 1;
+        let points = valid_points(scan);
+        let hint = odometry_hint.filter(|p| p.to_vector().iter().all(|v| v.is_finite()));
+        let prediction = hint.unwrap_or_else(|| {
+            let m = if self.config.constant_velocity {
+                self.last_motion
+            } else {
+                [0.0; 3]
+            };
+            PoseNed::new(
+                self.pose.x_m + m[0],
+                self.pose.y_m + m[1],
+                self.pose.psi_rad + m[2],
+            )
+        });
+        if points.len() < self.config.min_beams {
+            return self.fail(prediction, Status::TooFewBeams, 0.0);
+        }
+        if self.last_map_pose.is_none() {
+            self.integrate(self.pose, &points);
+            self.counters.tracked += 1;
+            let n = matcher::normal_equations(&self.levels[0], &points, self.pose);
+            return Outcome {
+                pose: self.pose,
+                covariance: covariance(&n),
+                score: score(&n, points.len()),
+                status: Status::Initialised,
+                map_updated: true,
+            };
+        }
+        let mut estimate = prediction;
+        for grid in self.levels.iter().rev() {
+            match matcher::gauss_newton(grid, &points, estimate, self.config.iterations) {
+                Some(p) => estimate = p,
+                None => return self.fail(prediction, Status::Degenerate, 0.0),
+            }
+        }
+        let n = matcher::normal_equations(&self.levels[0], &points, estimate);
+        let score = score(&n, points.len());
+        let jump_m = estimate.distance_m(prediction);
+        let jump_rad = wrap_pi(estimate.psi_rad - prediction.psi_rad).abs();
+        if jump_m > self.config.max_jump_m || jump_rad > self.config.max_jump_rad {
+            return self.fail(prediction, Status::Jump, score);
+        }
+        if score < self.config.min_score {
+            return self.fail(prediction, Status::PoorMatch, score);
+        }
+        self.last_motion = [
+            estimate.x_m - self.pose.x_m,
+            estimate.y_m - self.pose.y_m,
+            wrap_pi(estimate.psi_rad - self.pose.psi_rad),
+        ];
+        self.pose = estimate;
+        self.counters.tracked += 1;
+        let map_updated = self.last_map_pose.is_none_or(|m| {
+            m.distance_m(estimate) >= self.config.map_update_distance_m
+                || wrap_pi(m.psi_rad - estimate.psi_rad).abs() >= self.config.map_update_angle_rad
+        });
+        if map_updated {
+            self.integrate(estimate, &points);
+        }
+        Outcome {
+            pose: estimate,
+            covariance: covariance(&n),
+            score,
+            status: Status::Tracked,
+            map_updated,
+        }
+    }
+
+    fn fail(&mut self, prediction: PoseNed, status: Status, score: f64) -> Outcome {
+        self.counters.failed += 1;
+        self.pose = prediction;
+        Outcome {
+            pose: prediction,
+            covariance: Matrix3::identity() * 1e6,
+            score,
+            status,
+            map_updated: false,
+        }
+    }
+
+    fn integrate(&mut self, pose: PoseNed, points_body: &[[f64; 2]]) {
+        let ends: Vec<[f64; 2]> = points_body
+            .iter()
+            .map(|&[bx, by]| {
+                let (x, y) = pose.body_to_ned(bx, by);
+                [x, y]
+            })
+            .collect();
+        for grid in &mut self.levels {
+            grid.integrate([pose.x_m, pose.y_m], &ends, self.config.log_odds);
+        }
+        self.last_map_pose = Some(pose);
+        self.counters.map_updates += 1;
+    }
+}
+
+/// Body-frame endpoints [x forward, y starboard] of the beams with a finite range within the
+/// sensor's limits and a finite angle.
+#[must_use]
+pub fn valid_points(scan: &Scan) -> Vec<[f64; 2]> {
+    let (lo, hi) = (scan.range_min_m, scan.range_max_m);
+    scan.beams
+        .iter()
+        .filter_map(|b| {
+            let r = b.range_m?;
+            let ok = r.is_finite() && b.angle_body_rad.is_finite() && r >= lo && r <= hi;
+            ok.then(|| {
+                let (s, c) = b.angle_body_rad.sin_cos();
+                [r * c, r * s]
+            })
+        })
+        .collect()
+}
+
+fn score(n: &matcher::Normal, points: usize) -> f64 {
+    if points == 0 {
+        0.0
+    } else {
+        n.occupied_sum / points as f64
+    }
+}
+
+fn covariance(n: &matcher::Normal) -> Matrix3<f64> {
+    let dof = n.count.saturating_sub(3).max(1) as f64;
+    let sigma2 = n.residual_sq / dof;
+    n.hessian
+        .try_inverse()
+        .filter(|m| m.iter().all(|v| v.is_finite()))
+        .map_or_else(|| Matrix3::identity() * 1e6, |inv| inv * sigma2)
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,260 @@
+//! Unit tests of the SLAM core on a synthetic room (exact ray-segment intersection).
+
+use super::*;
+use crate::sensors::{Beam, Scan};
+use crate::time::Instant;
+
+/// Walls of a 6 m × 5 m room with an L-shaped pier and a box, as segments [x0, y0, x1, y1].
+const WALLS: [[f64; 4]; 10] = [
+    [0.0, 0.0, 6.0, 0.0],
+    [6.0, 0.0, 6.0, 5.0],
+    [6.0, 5.0, 0.0, 5.0],
+    [0.0, 5.0, 0.0, 0.0],
+    [4.0, 1.0, 4.0, 2.5],
+    [4.0, 2.5, 4.5, 2.5],
+    [1.0, 3.5, 1.8, 3.5],
+    [1.8, 3.5, 1.8, 4.1],
+    [1.8, 4.1, 1.0, 4.1],
+    [1.0, 4.1, 1.0, 3.5],
+];
+
+fn range(x: f64, y: f64, bearing: f64) -> Option<f64> {
+    let (dy, dx) = bearing.sin_cos();
+    let mut best: Option<f64> = None;
+    for [x0, y0, x1, y1] in WALLS {
+        let (ex, ey) = (x1 - x0, y1 - y0);
+        let den = dx * ey - dy * ex;
+        if den.abs() < 1e-12 {
+            continue;
+        }
+        let t = ((x0 - x) * ey - (y0 - y) * ex) / den;
+        let u = ((x0 - x) * dy - (y0 - y) * dx) / den;
+        if t > 0.0 && (0.0..=1.0).contains(&u) && best.is_none_or(|b| t < b) {
+            best = Some(t);
+        }
+    }
+    best.filter(|&t| t <= 6.0)
+}
+
+fn scan_at(pose: PoseNed) -> Scan {
+    let n = 364;
+    let beams = (0..n)
+        .map(|k| {
+            let a = wrap_pi(k as f64 * std::f64::consts::TAU / n as f64);
+            Beam {
+                angle_body_rad: a,
+                range_m: range(pose.x_m, pose.y_m, pose.psi_rad + a),
+            }
+        })
+        .collect();
+    Scan {
+        stamp: Instant::ZERO,
+        beams,
+        range_min_m: 0.15,
+        range_max_m: 6.0,
+    }
+}
+
+fn room_slam(start: PoseNed) -> Slam {
+    let g = GridGeometry::new(140, 120, 0.05, [-0.5, -0.5]);
+    Slam::new(SlamConfig::default(), g)
+        .unwrap()
+        .with_initial_pose(start)
+}
+
+#[test]
+fn interpolated_gradient_matches_finite_differences() {
+    let start = PoseNed::new(2.0, 2.0, 0.3);
+    let mut slam = room_slam(start);
+    assert_eq!(
+        slam.update(&scan_at(start), None).status,
+        Status::Initialised
+    );
+    let mut checked = 0;
+    for grid in slam.levels() {
+        let res = grid.geometry().resolution_m;
+        // Central differences with h = res/1000 inside a cell: the interpolant is bilinear, so
+        // the difference is exact up to rounding; tolerance 1e-6 per metre.
+        let h = res * 1e-3;
+        for k in 0..400 {
+            // Points scattered over the room, off the sample lattice.
+            let x = 0.1 + (k as f64 * 0.7371) % 5.8;
+            let y = 0.1 + (k as f64 * 0.3119) % 4.8;
+            let (_, [gx, gy]) = grid.interpolate(x, y).unwrap();
+            let f = |x: f64, y: f64| grid.interpolate(x, y).unwrap().0;
+            let u = (x - grid.geometry().origin_ned[0]) / res - 0.5;
+            let v = (y - grid.geometry().origin_ned[1]) / res - 0.5;
+            let inside = |w: f64| (w - w.floor()) > 0.01 && (w - w.floor()) < 0.99;
+            if !(inside(u) && inside(v)) {
+                continue;
+            }
+            let fx = (f(x + h, y) - f(x - h, y)) / (2.0 * h);
+            let fy = (f(x, y + h) - f(x, y - h)) / (2.0 * h);
+            assert!(
+                (fx - gx).abs() < 1e-6,
+                "∂M/∂x at ({x}, {y}) res {res}: {gx} vs {fx}"
+            );
+            assert!(
+                (fy - gy).abs() < 1e-6,
+                "∂M/∂y at ({x}, {y}) res {res}: {gy} vs {fy}"
+            );
+            checked += usize::from(gx.abs() + gy.abs() > 1e-3);
+        }
+    }
+    assert!(checked > 100, "only {checked} points with a gradient");
+}
+
+#[test]
+fn single_match_converges_from_ten_centimetres_and_three_degrees() {
+    let truth = PoseNed::new(2.5, 2.0, 0.2);
+    for (dx, dy, dpsi_deg) in [
+        (0.1, 0.0, 3.0),
+        (0.0, -0.1, -3.0),
+        (-0.07, 0.07, 3.0),
+        (0.07, 0.07, -3.0),
+    ] {
+        let mut slam = room_slam(truth);
+        slam.update(&scan_at(truth), None);
+        let offset = PoseNed::new(
+            truth.x_m + dx,
+            truth.y_m + dy,
+            truth.psi_rad + f64::to_radians(dpsi_deg),
+        );
+        let mut at_truth = slam.clone();
+        let out = slam.update(&scan_at(truth), Some(offset));
+        let reference = at_truth.update(&scan_at(truth), Some(truth));
+        assert_eq!(out.status, Status::Tracked, "{out:?}");
+        // Converges to the same minimum as a match started at the truth (2 mm, 0.05°)…
+        assert!(
+            out.pose.distance_m(reference.pose) < 0.002,
+            "{:?} vs {:?}",
+            out.pose,
+            reference.pose
+        );
+        assert!(wrap_pi(out.pose.psi_rad - reference.pose.psi_rad).abs() < 0.05f64.to_radians());
+        // … which a one-revolution map at 5 cm cells puts within 3.5 cm and 0.3° of the truth.
+        assert!(
+            out.pose.distance_m(truth) < 0.035,
+            "{:?} vs {truth:?}",
+            out.pose
+        );
+        assert!(
+            wrap_pi(out.pose.psi_rad - truth.psi_rad).abs() < 0.3f64.to_radians(),
+            "{out:?}"
+        );
+        assert!(out.score > 0.5, "score {}", out.score);
+        // The covariance is positive definite and small (< 1 cm² in x, y).
+        assert!(out.covariance.cholesky().is_some());
+        assert!(
+            out.covariance[(0, 0)] < 1e-4 && out.covariance[(1, 1)] < 1e-4,
+            "{}",
+            out.covariance
+        );
+    }
+}
+
+#[test]
+fn odd_scans_do_not_panic_and_report_too_few_beams() {
+    let start = PoseNed::new(2.0, 2.0, 0.0);
+    let mut slam = room_slam(start);
+    let mut s = scan_at(start);
+    let empty = Scan {
+        beams: vec![],
+        ..s.clone()
+    };
+    assert_eq!(slam.update(&empty, None).status, Status::TooFewBeams);
+    let none = Scan {
+        beams: s
+            .beams
+            .iter()
+            .map(|b| Beam {
+                range_m: None,
+                ..*b
+            })
+            .collect(),
+        ..s.clone()
+    };
+    assert_eq!(slam.update(&none, None).status, Status::TooFewBeams);
+    let nan = Scan {
+        beams: s
+            .beams
+            .iter()
+            .map(|b| Beam {
+                range_m: Some(f64::NAN),
+                ..*b
+            })
+            .collect(),
+        ..s.clone()
+    };
+    assert_eq!(slam.update(&nan, None).status, Status::TooFewBeams);
+    let bad_limits = Scan {
+        range_max_m: f64::NAN,
+        ..s.clone()
+    };
+    assert_eq!(slam.update(&bad_limits, None).status, Status::TooFewBeams);
+    // A NaN hint is ignored, infinite angles are skipped; the scan still initialises.
+    s.beams[0].angle_body_rad = f64::INFINITY;
+    let nan_hint = PoseNed {
+        x_m: f64::NAN,
+        ..start
+    };
+    assert_eq!(slam.update(&s, Some(nan_hint)).status, Status::Initialised);
+    assert_eq!(slam.pose(), start);
+    assert_eq!(slam.counters().failed, 4);
+}
+
+#[test]
+fn jumps_and_poor_matches_are_reported() {
+    let start = PoseNed::new(2.0, 2.0, 0.0);
+    let mut slam = room_slam(start);
+    slam.update(&scan_at(start), None);
+    // The scan from 1 m away, with a hint at the start: the match may not move that far.
+    let far = PoseNed::new(3.0, 2.0, 0.0);
+    let out = slam.update(&scan_at(far), Some(start));
+    assert!(
+        matches!(out.status, Status::Jump | Status::PoorMatch),
+        "{out:?}"
+    );
+    assert!(!out.status.is_ok() && !out.map_updated);
+    // A scan of a different place (all beams 0.5 m): nothing matches.
+    let mut s = scan_at(start);
+    s.beams.iter_mut().for_each(|b| b.range_m = Some(0.5));
+    let out = slam.update(&s, Some(start));
+    assert!(!out.status.is_ok(), "{out:?}");
+    assert!(out.covariance[(0, 0)] >= 1e6);
+}
+
+#[test]
+fn bad_configuration_is_a_typed_error() {
+    let g = GridGeometry::new(10, 10, 0.05, [0.0, 0.0]);
+    let bad = |c: SlamConfig| Slam::new(c, g).unwrap_err();
+    assert!(matches!(
+        bad(SlamConfig {
+            levels: 0,
+            ..Default::default()
+        }),
+        SlamError::Parameter { name: "levels", .. }
+    ));
+    assert!(matches!(
+        bad(SlamConfig {
+            max_jump_m: f64::NAN,
+            ..Default::default()
+        }),
+        SlamError::Parameter {
+            name: "max_jump_m",
+            ..
+        }
+    ));
+    let empty = GridGeometry::new(0, 10, 0.05, [0.0, 0.0]);
+    assert!(matches!(
+        Slam::new(SlamConfig::default(), empty),
+        Err(SlamError::Geometry { .. })
+    ));
+    let huge = GridGeometry::new(1 << 20, 1 << 20, 0.05, [0.0, 0.0]);
+    assert!(matches!(
+        Slam::new(SlamConfig::default(), huge),
+        Err(SlamError::Geometry { .. })
+    ));
+    let neg = GridGeometry::new(10, 10, -0.05, [0.0, 0.0]);
+    assert!(Slam::new(SlamConfig::default(), neg).is_err());
+}
