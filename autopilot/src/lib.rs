@@ -22,4 +22,5 @@ pub mod sensors;
 pub mod slam;
 pub mod time;
 pub mod vessel;
+pub mod view;
 pub mod world;

@@ -4,6 +4,7 @@ mod allocate;
 mod daemon;
 mod lidar;
 mod plan;
+mod view;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -28,6 +29,8 @@ enum Command {
     Plan(plan::Args),
     /// Thrust allocation of one τ in a mode, or a benchmark of every mode.
     Allocate(allocate::Args),
+    /// Serve the operator's map view (a ground station of its own) on a local web page.
+    View(view::Args),
 }
 
 fn main() -> anyhow::Result<ExitCode> {
@@ -38,5 +41,6 @@ fn main() -> anyhow::Result<ExitCode> {
         Some(Command::Lidar(args)) => lidar::run(args),
         Some(Command::Plan(args)) => plan::run(args),
         Some(Command::Allocate(args)) => allocate::run(args),
+        Some(Command::View(args)) => view::run(args),
     }
 }
