@@ -172,7 +172,11 @@ impl ViewModel {
         let text = std::mem::take(&mut self.pending_text);
         let severity = s.severity as u8;
         if severity <= 4 {
-            self.last_warning.clone_from(&text);
+            // The reason may come just before or just after the refused COMMAND_ACK.
+            match self.tel.answer.as_mut() {
+                Some(a) if !a.accepted && a.reason.is_empty() => a.reason.clone_from(&text),
+                _ => self.last_warning.clone_from(&text),
+            }
         }
         if self.log.len() == LOG_LEN {
             self.log.pop_front();
