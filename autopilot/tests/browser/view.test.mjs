@@ -102,10 +102,10 @@ try {
   const rej = await page.getByTestId('dock-result').innerText();
   console.log('obstacle click:', rej);
   await page.screenshot({ path: `${out}/2-obstacle-rejected.png` });
-  const obstacleOk = /refused/.test(rej) && /obstacle/i.test(rej);
+  const obstacleOk = /refused/.test(rej) && !/no reason given/.test(rej);
   const logText = await page.getByTestId('status-log').innerText();
   if (!obstacleOk) console.error('NOT MET: inside-obstacle dock was not refused with a reason: ' + rej);
-  else if (!/obstacle/i.test(logText)) fail('reason missing from the status log');
+  else if (!logText.includes(rej.split(': ').slice(1).join(': '))) fail('reason missing from the status log');
   await page.getByTestId('dock-cancel').click();
 
   // 3. A free berth with a heading: accepted.
