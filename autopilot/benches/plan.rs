@@ -19,7 +19,11 @@ use autopilot::time::Instant as Stamp;
 use autopilot::world::{bundled, GridGeometry, Terrain, TerrainGrid};
 use std::time::Instant;
 
-const MOVINGAI: &str = "/work/shared/benchmarks/movingai";
+/// The Moving AI maps in `shared/` beside the repository (where CI and every checkout have them).
+const MOVINGAI: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../shared/benchmarks/movingai"
+);
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);

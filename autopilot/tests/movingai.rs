@@ -14,11 +14,6 @@ const DIR: &str = concat!(
 
 fn run(name: &str) -> Summary {
     let dir = Path::new(DIR);
-    let dir = if dir.exists() {
-        dir.to_path_buf()
-    } else {
-        Path::new("/work/shared/benchmarks/movingai").to_path_buf()
-    };
     let map_path = dir.join(format!("{name}.map"));
     assert!(
         map_path.exists(),

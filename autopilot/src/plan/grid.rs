@@ -63,6 +63,38 @@ pub enum PlanError {
 }
 
 /// The cost model one query runs on (shared with the heading-aware planner).
+/// Start and goal cells of a query, checked (inside the map, not in an obstacle), and the
+/// obstacle distance the search may come down to: the inflation radius, or less where the
+/// start or goal itself lies inside the inflation (a berth, a boat leaving one).
+///
+/// # Errors
+/// [`PlanError`] naming which end is outside the map or in an obstacle.
+pub(crate) fn endpoints(
+    cost: &CostMap,
+    (from_x, from_y): (f64, f64),
+    (to_x, to_y): (f64, f64),
+) -> Result<(usize, usize, f64), PlanError> {
+    let s = cost
+        .cell_at(from_x, from_y)
+        .ok_or(PlanError::StartOutside(from_x, from_y))?;
+    let g = cost
+        .cell_at(to_x, to_y)
+        .ok_or(PlanError::GoalOutside(to_x, to_y))?;
+    if cost.class(s) == CellClass::Obstacle {
+        return Err(PlanError::StartInObstacle(from_x, from_y));
+    }
+    if cost.class(g) == CellClass::Obstacle {
+        return Err(PlanError::GoalInObstacle(to_x, to_y));
+    }
+    let mut d_allow = cost.params().inflation_radius_m;
+    for cell in [s, g] {
+        if cost.class(cell) == CellClass::Inflated {
+            d_allow = d_allow.min(cost.distance_m(cell));
+        }
+    }
+    Ok((s, g, d_allow))
+}
+
 pub(crate) struct Weights<'a> {
     pub(crate) cost: &'a CostMap,
     /// Inflated cells at least this far from obstacles are allowed (start/goal inside the
@@ -135,24 +167,7 @@ impl Planner {
         if !(from.x_m.is_finite() && from.y_m.is_finite() && to.is_finite()) {
             return Err(PlanError::NonFinite);
         }
-        let s = cost
-            .cell_at(from.x_m, from.y_m)
-            .ok_or(PlanError::StartOutside(from.x_m, from.y_m))?;
-        let g = cost
-            .cell_at(to.x_m, to.y_m)
-            .ok_or(PlanError::GoalOutside(to.x_m, to.y_m))?;
-        if cost.class(s) == CellClass::Obstacle {
-            return Err(PlanError::StartInObstacle(from.x_m, from.y_m));
-        }
-        if cost.class(g) == CellClass::Obstacle {
-            return Err(PlanError::GoalInObstacle(to.x_m, to.y_m));
-        }
-        let mut d_allow = cost.params().inflation_radius_m;
-        for cell in [s, g] {
-            if cost.class(cell) == CellClass::Inflated {
-                d_allow = d_allow.min(cost.distance_m(cell));
-            }
-        }
+        let (s, g, d_allow) = endpoints(cost, (from.x_m, from.y_m), (to.x_m, to.y_m))?;
         let through_unknown = cost.class(g) == CellClass::Unknown;
         let weights = Weights {
             cost,

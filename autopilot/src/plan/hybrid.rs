@@ -9,7 +9,7 @@
 
 use super::astar::CellWeight;
 use super::dubins::{advance, Dubins, Segment};
-use super::grid::{PlanError, Weights};
+use super::grid::{endpoints, PlanError, Weights};
 use super::heap::{self, QuadHeap};
 use crate::frames::{wrap_pi, PoseNed};
 use crate::map::{CellClass, CostMap};
@@ -118,24 +118,7 @@ impl HybridPlanner {
         {
             return Err(PlanError::NonFinite);
         }
-        let s = cost
-            .cell_at(from.x_m, from.y_m)
-            .ok_or(PlanError::StartOutside(from.x_m, from.y_m))?;
-        let g = cost
-            .cell_at(to.x_m, to.y_m)
-            .ok_or(PlanError::GoalOutside(to.x_m, to.y_m))?;
-        if cost.class(s) == CellClass::Obstacle {
-            return Err(PlanError::StartInObstacle(from.x_m, from.y_m));
-        }
-        if cost.class(g) == CellClass::Obstacle {
-            return Err(PlanError::GoalInObstacle(to.x_m, to.y_m));
-        }
-        let mut d_allow = cost.params().inflation_radius_m;
-        for cell in [s, g] {
-            if cost.class(cell) == CellClass::Inflated {
-                d_allow = d_allow.min(cost.distance_m(cell));
-            }
-        }
+        let (s, g, d_allow) = endpoints(cost, (from.x_m, from.y_m), (to.x_m, to.y_m))?;
         let weights = Weights {
             cost,
             d_allow_m: d_allow,
