@@ -49,21 +49,11 @@ struct Output {
     solve_us: f64,
 }
 
-/// Runs the subcommand; a bad `--tau`, `--prev` or `--dt-s` prints one line and exits 2.
+/// Runs the subcommand.
 ///
 /// # Errors
-/// Only when printing fails.
+/// A bad `--tau`, `--prev` or `--dt-s`; the dispatcher prints it in one line and exits 2.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    match run_inner(args) {
-        Ok(code) => Ok(code),
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            Ok(ExitCode::from(2))
-        }
-    }
-}
-
-fn run_inner(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(n) = args.bench {
         if n == 0 {
             bail!("--bench needs at least one sample");

@@ -124,18 +124,12 @@ fn load_map(name: &str, resolution_m: f64) -> anyhow::Result<TerrainGrid> {
     Ok(bundled(name).with_context(|| format!("map {name:?}"))?.grid)
 }
 
-/// Runs the daemon until Ctrl-C; a bad flag, file or socket prints one line and exits 2.
+/// Runs the daemon until Ctrl-C.
 ///
 /// # Errors
-/// None: every error is printed and turned into exit status 2.
+/// A bad flag, file or socket; the dispatcher prints it in one line and exits 2.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    match start(args, Arc::new(Notify::new())) {
-        Ok(code) => Ok(code),
-        Err(e) => {
-            eprintln!("autopilot: {e:#}");
-            Ok(ExitCode::from(2))
-        }
-    }
+    start(args, Arc::new(Notify::new()))
 }
 
 /// Runs the daemon until Ctrl-C or until `stop` is notified (the e2e tests run it in-process

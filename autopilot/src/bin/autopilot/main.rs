@@ -33,14 +33,22 @@ enum Command {
     View(view::Args),
 }
 
-fn main() -> anyhow::Result<ExitCode> {
+/// Every subcommand's error ends here: one line (the error and its causes) and exit status 2.
+fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
+    let result = match cli.command {
         Some(Command::Run(args)) => daemon::run(args),
         None => daemon::run(cli.daemon),
         Some(Command::Lidar(args)) => lidar::run(args),
         Some(Command::Plan(args)) => plan::run(args),
         Some(Command::Allocate(args)) => allocate::run(args),
         Some(Command::View(args)) => view::run(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("autopilot: error: {}", format!("{e:#}").replace('\n', " "));
+            ExitCode::from(2)
+        }
     }
 }

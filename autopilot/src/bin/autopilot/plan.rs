@@ -78,22 +78,12 @@ fn load_map(spec: &str, resolution: Option<f64>) -> anyhow::Result<TerrainGrid> 
     )?)
 }
 
-/// Runs the subcommand: bad flags, unreadable or malformed files and failed plans print a
-/// one-line error naming the cause and exit 2.
+/// Runs the subcommand.
 ///
 /// # Errors
-/// None returned: every error is printed here.
+/// Bad flags, unreadable or malformed files and failed plans, naming the cause; the dispatcher
+/// prints it in one line and exits 2.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    match run_inner(args) {
-        Ok(code) => Ok(code),
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            Ok(ExitCode::from(2))
-        }
-    }
-}
-
-fn run_inner(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(r) = args.resolution {
         if !(r.is_finite() && r > 0.0) {
             bail!("--resolution must be a positive number of metres, got {r}");

@@ -32,18 +32,12 @@ pub struct Args {
     pub inflation_m: f64,
 }
 
-/// Runs the view until Ctrl-C; bad flags print one line and exit 2.
+/// Runs the view until Ctrl-C.
 ///
 /// # Errors
-/// None: every error is printed and turned into exit status 2.
+/// Bad flags or a socket that cannot be bound; the dispatcher prints it in one line and exits 2.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    match start(args) {
-        Ok(()) => Ok(ExitCode::SUCCESS),
-        Err(e) => {
-            eprintln!("autopilot view: {e:#}");
-            Ok(ExitCode::from(2))
-        }
-    }
+    start(args).map(|()| ExitCode::SUCCESS)
 }
 
 enum Input {
