@@ -262,27 +262,16 @@ mod tests {
         let w = world_from(|_, c| if c >= 80 { '#' } else { '.' });
         let pose = PoseNed::new(2.5, 3.0, std::f64::consts::FRAC_PI_2);
         let cfg = LidarConfig::default();
-        let a = scan(
-            &w,
-            pose,
-            &cfg,
-            Instant::ZERO,
-            &mut ChaCha8Rng::seed_from_u64(5),
-        );
-        let b = scan(
-            &w,
-            pose,
-            &cfg,
-            Instant::ZERO,
-            &mut ChaCha8Rng::seed_from_u64(5),
-        );
-        let c = scan(
-            &w,
-            pose,
-            &cfg,
-            Instant::ZERO,
-            &mut ChaCha8Rng::seed_from_u64(6),
-        );
+        let seeded = |seed| {
+            scan(
+                &w,
+                pose,
+                &cfg,
+                Instant::ZERO,
+                &mut ChaCha8Rng::seed_from_u64(seed),
+            )
+        };
+        let (a, b, c) = (seeded(5), seeded(5), seeded(6));
         assert_eq!(a, b);
         assert_ne!(a, c);
         // Straight ahead the wall is 1.0 m away: noisy reading within 5 σ (σ = 7 mm).

@@ -185,8 +185,7 @@ impl CostMap {
     /// The cell holding NED point (x, y), if inside.
     #[must_use]
     pub fn cell_at(&self, x_m: f64, y_m: f64) -> Option<usize> {
-        let g = &self.geometry;
-        g.cell_at_ned(x_m, y_m).and_then(|c| g.index(c))
+        self.geometry.index_at_ned(x_m, y_m)
     }
 
     /// NED centre of cell `idx`.

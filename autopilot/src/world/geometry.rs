@@ -108,6 +108,14 @@ impl GridGeometry {
         self.cell_of_lattice(i, j)
     }
 
+    /// Row-major index of the cell containing a world position, `None` outside the grid (the
+    /// flat-array form of [`Self::cell_at_ned`] that the map layers and cost map use).
+    #[must_use]
+    pub fn index_at_ned(&self, x_ned_m: f64, y_ned_m: f64) -> Option<usize> {
+        self.cell_at_ned(x_ned_m, y_ned_m)
+            .and_then(|c| self.index(c))
+    }
+
     /// Lattice coordinates (i north-up from the south edge, j = column) of the cell containing a
     /// world position, possibly outside the grid; `None` for non-finite input or overflow.
     /// Used by ray casting, which walks `i` and `j` as integers.
