@@ -41,6 +41,7 @@ mod raycast;
 pub mod report;
 pub mod runner;
 pub mod scenario;
+pub mod sitl;
 pub mod thrusters;
 pub mod ultrasonic;
 mod world;

@@ -29,6 +29,12 @@ pub struct Options {
     pub tlog: Option<PathBuf>,
     /// `--map` (default harbour).
     pub map: Option<String>,
+    /// `--boat` (boat link endpoint).
+    pub boat: Option<String>,
+    /// `--lidar` (RPLidar serial port or pty).
+    pub lidar: Option<String>,
+    /// `--mode` (allocation mode; default fixed).
+    pub mode: Option<String>,
 }
 
 impl Daemon {
@@ -38,8 +44,9 @@ impl Daemon {
         let args = shell::Args {
             config: None,
             gcs: opts.gcs.clone(),
-            boat: None,
-            lidar: None,
+            boat: opts.boat.clone(),
+            lidar: opts.lidar.clone(),
+            mode: opts.mode.clone().unwrap_or_else(|| "fixed".to_owned()),
             tlog: opts.tlog.clone(),
             state_dir: Some(opts.state_dir.clone()),
             map: opts.map.clone(),

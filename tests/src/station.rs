@@ -100,6 +100,22 @@ impl GroundStation {
         Ok(())
     }
 
+    /// Sends a pose as external positioning would (ODOMETRY, local NED, heading `psi_rad`).
+    ///
+    /// # Errors
+    /// A socket error.
+    pub fn send_pose(&mut self, x_m: f64, y_m: f64, psi_rad: f64) -> anyhow::Result<()> {
+        let h = psi_rad / 2.0;
+        self.send(MavMessage::ODOMETRY(mav_dialect::saucer::ODOMETRY_DATA {
+            x: x_m as f32,
+            y: y_m as f32,
+            q: [h.cos() as f32, 0.0, 0.0, h.sin() as f32],
+            frame_id: mav_dialect::saucer::MavFrame::MAV_FRAME_LOCAL_NED,
+            child_frame_id: mav_dialect::saucer::MavFrame::MAV_FRAME_BODY_FRD,
+            ..mav_dialect::saucer::ODOMETRY_DATA::DEFAULT
+        }))
+    }
+
     /// Sends a message as one MAVLink 2 frame.
     ///
     /// # Errors
@@ -191,6 +207,42 @@ impl GroundStation {
         p.extend_from_slice(&[self.target, 1, 0]);
         self.send_out(&Outbound::Raw {
             msg_id: raw::COMMAND_LONG_ID,
+            payload: p,
+        })?;
+        self.expect(
+            &format!("COMMAND_ACK for {command}"),
+            Duration::from_secs(2),
+            |f| {
+                (f.msg_id == raw::COMMAND_ACK_ID
+                    && u16::from_le_bytes([f.payload[0], f.payload[1]]) == command)
+                    .then_some(f.payload[2])
+            },
+        )
+    }
+
+    /// COMMAND_INT (params 1-4, x, y as the frame encodes them, z) and its ACK result.
+    ///
+    /// # Errors
+    /// No ACK within 2 s.
+    pub fn command_int(
+        &mut self,
+        command: u16,
+        frame: u8,
+        params: [f32; 4],
+        xy: [i32; 2],
+        z: f32,
+    ) -> anyhow::Result<u8> {
+        let mut p = Vec::with_capacity(35);
+        for v in params {
+            p.extend_from_slice(&v.to_le_bytes());
+        }
+        p.extend_from_slice(&xy[0].to_le_bytes());
+        p.extend_from_slice(&xy[1].to_le_bytes());
+        p.extend_from_slice(&z.to_le_bytes());
+        p.extend_from_slice(&command.to_le_bytes());
+        p.extend_from_slice(&[self.target, 1, frame, 0, 1]);
+        self.send_out(&Outbound::Raw {
+            msg_id: raw::COMMAND_INT_ID,
             payload: p,
         })?;
         self.expect(

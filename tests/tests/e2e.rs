@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used, deprecated)]
 
 use autopilot::gcs::frame::{decode_datagram, DecodeStats};
-use autopilot::gcs::tiles::{Mirror, TerrainTiles, TileSource};
+use autopilot::gcs::tiles::Mirror;
 use autopilot::gcs::{tlog, PARAMS};
 use mav_dialect::saucer::*;
 use mission::wire::{cmd, frame, ItemInt};
@@ -98,6 +98,15 @@ fn mission_uploads_downloads_identical_and_survives_restart_with_params() {
         assert!(a.same_bits(b), "{a:?} != {b:?}");
     }
     assert_eq!(gs.param_set("DOCK_MARGIN", 0.25).unwrap(), 0.25);
+    // Arming needs a pose: refused (MAV_RESULT_TEMPORARILY_REJECTED) until external
+    // positioning has sent one.
+    assert_eq!(
+        gs.command(400, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+            .unwrap(),
+        1
+    );
+    gs.send_pose(8.0, 10.0, 0.0).unwrap();
+    gs.pump(Duration::from_millis(100));
     // Arm and switch to Auto (DO_SET_MODE with CUSTOM_MODE_ENABLED, custom mode 4).
     assert_eq!(
         gs.command(400, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
@@ -322,6 +331,9 @@ fn tlog_parses_frame_by_frame() {
 
 #[test]
 fn map_tiles_rebuild_the_daemons_map_cell_by_cell() {
+    // Without sensors the daemon's live map is the chart's extent, every cell unknown; the
+    // SITL test (sitl.rs) checks the mirrored cells against the harbour once the lidar has
+    // filled them in.
     let (d, mut gs, _) = start("tiles");
     gs.wait_heartbeat(Duration::from_secs(5)).unwrap();
     // Faster than a radio for the test: 20 kB/s.
@@ -329,8 +341,8 @@ fn map_tiles_rebuild_the_daemons_map_cell_by_cell() {
     let since = gs.log.len();
     assert_eq!(gs.request_message(53_001, 0.0).unwrap(), 0);
     let map = autopilot::world::bundled("harbour").unwrap();
-    let src = TerrainTiles(&map.grid);
-    let (rows, cols, _, _) = src.geometry();
+    let g = map.grid.geometry();
+    let (rows, cols) = (g.rows, g.cols);
     let n_tiles = rows.div_ceil(16) * cols.div_ceil(16);
     let mut mirror = Mirror::default();
     let end = Instant::now() + Duration::from_secs(10);
@@ -351,15 +363,8 @@ fn map_tiles_rebuild_the_daemons_map_cell_by_cell() {
     }
     assert_eq!(seen.len(), n_tiles, "every tile arrived");
     assert_eq!(mirror.size, (rows, cols));
-    for r in 0..rows {
-        for c in 0..cols {
-            assert_eq!(
-                mirror.cells[r * cols + c],
-                src.cell(r, c),
-                "cell ({r}, {c})"
-            );
-        }
-    }
+    let known = mirror.cells.iter().filter(|&&c| c != 0).count();
+    assert_eq!(known, 0, "no sensor ran, so no cell is known");
     d.stop().unwrap();
 }
 

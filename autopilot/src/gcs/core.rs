@@ -121,6 +121,10 @@ pub struct LinkStats {
     pub unsupported: u64,
     /// PARAM_SET / READ refused.
     pub param_errors: u64,
+    /// External pose messages handed to the vehicle.
+    pub poses: u64,
+    /// External pose messages refused (wrong frame, not finite).
+    pub poses_refused: u64,
     /// Decoder counters of every transport, summed by the shell.
     pub decode: DecodeStats,
 }
@@ -375,7 +379,14 @@ impl Gcs {
                     None => self.text(4, &format!("Mode: unknown custom mode {}", s.custom_mode)),
                 }
             }
-            _ => {}
+            m => match super::pose_in::pose_of(m) {
+                Some(Ok(pose)) => {
+                    self.stats.poses += 1;
+                    ctx.vehicle.measure_pose(now, pose);
+                }
+                Some(Err(_)) => self.stats.poses_refused += 1,
+                None => {}
+            },
         }
     }
 

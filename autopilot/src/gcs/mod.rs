@@ -35,6 +35,7 @@ pub mod frame;
 mod mission_link;
 pub mod modes;
 pub mod params;
+pub mod pose_in;
 pub mod raw;
 mod requests;
 pub mod streams;

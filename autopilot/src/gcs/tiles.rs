@@ -4,6 +4,7 @@
 //! side, [`Mirror`], rebuilds the map from tiles alone.
 
 use super::frame::Outbound;
+use crate::map::{LidarState, OccupancyMap, TileId};
 use crate::world::{Cell, Terrain, TerrainGrid};
 use mav_dialect::saucer::{MavMessage, MAP_INFO_DATA, MAP_TILE_DATA};
 use mav_dialect::tile;
@@ -55,6 +56,54 @@ impl TileSource for TerrainTiles<'_> {
     }
     fn tile_revision(&self, _: usize, _: usize) -> u32 {
         1
+    }
+}
+
+/// The autopilot's live occupancy map as a tile source (a snapshot the daemon refreshes when
+/// the map revision changes). Lidar layer: unknown / free / occupied; proximity layer:
+/// occupied where marked, unknown elsewhere.
+#[derive(Debug, Clone)]
+pub struct OccupancyTiles<'a>(pub &'a OccupancyMap);
+
+impl TileSource for OccupancyTiles<'_> {
+    fn geometry(&self) -> (usize, usize, f64, [f64; 2]) {
+        let g = self.0.geometry();
+        (g.rows, g.cols, g.resolution_m, g.origin_ned)
+    }
+    fn revision(&self) -> u32 {
+        // The link's revision is 32-bit; a map changes at most at the scan rate, so this
+        // wraps after years.
+        (self.0.revision() & u64::from(u32::MAX)) as u32
+    }
+    fn cell(&self, row: usize, col: usize) -> u8 {
+        let g = self.0.geometry();
+        if row >= g.rows || col >= g.cols {
+            return 0;
+        }
+        let idx = row * g.cols + col;
+        let lidar = match self.0.lidar(idx) {
+            LidarState::Unknown => 0,
+            LidarState::Free => 1,
+            LidarState::Occupied => 2,
+        };
+        tile::cell_value(lidar, if self.0.proximity(idx) { 2 } else { 0 })
+    }
+    fn tile_revision(&self, tile_row: usize, tile_col: usize) -> u32 {
+        let (tr, tc) = self.0.tile_grid();
+        let (rows, cols, _, _) = self.geometry();
+        let same_tiling = tr == rows.div_ceil(TILE_SIZE) && tc == cols.div_ceil(TILE_SIZE);
+        let rev = if same_tiling {
+            self.0
+                .tile_revision(TileId {
+                    row: tile_row,
+                    col: tile_col,
+                })
+                .unwrap_or(0)
+        } else {
+            // Another tiling inside the map: every tile counts as changed with the map.
+            self.0.revision()
+        };
+        (rev & u64::from(u32::MAX)) as u32
     }
 }
 

@@ -132,6 +132,11 @@ pub trait Vehicle {
     fn command(&mut self, cmd: VehicleCommand) -> Outcome;
     /// Events since the last call.
     fn take_events(&mut self) -> Vec<VehicleEvent>;
+    /// A pose from external positioning (ODOMETRY, VISION_POSITION_ESTIMATE, ATT_POS_MOCAP),
+    /// received at `received` (time since the daemon started). The default ignores it.
+    fn measure_pose(&mut self, received: std::time::Duration, pose: PoseNed) {
+        let _ = (received, pose);
+    }
 }
 
 /// A stand-in that holds its pose: modes, arming and missions are accepted and reported, nothing

@@ -120,6 +120,12 @@ impl Pilot {
         &self.nav
     }
 
+    /// Replaces the mission (see [`Sequencer::replace_tasks`]): the daemon calls this when the
+    /// operator changes mode, uploads a mission or sends a go-to or dock command.
+    pub fn replace_tasks(&mut self, tasks: Vec<Task>) {
+        self.sequencer.replace_tasks(tasks);
+    }
+
     /// One control cycle at time `now`.
     pub fn step(&mut self, now: Instant, inputs: &Inputs<'_>) -> Outputs {
         let mut events = Vec::new();

@@ -151,6 +151,18 @@ impl Sequencer {
         }
     }
 
+    /// Replaces the mission with `tasks`, started on the next cycle. The map, the frontier
+    /// blacklist and the last berth (for a take-off) are kept. An empty list holds where the
+    /// boat is, without a "mission complete" event.
+    pub fn replace_tasks(&mut self, tasks: Vec<Task>) {
+        self.tasks = tasks;
+        self.index = 0;
+        self.phase = Phase::Start;
+        self.tries = 0;
+        self.no_path_since = None;
+        self.hold_at = None;
+    }
+
     /// Index of the current task (`None` when done).
     #[must_use]
     pub fn item(&self) -> Option<usize> {
@@ -544,7 +556,7 @@ impl Sequencer {
         self.tries = 0;
         self.no_path_since = None;
         let Some(task) = self.tasks.get(self.index).copied() else {
-            if !matches!(self.phase, Phase::Done { .. }) {
+            if !matches!(self.phase, Phase::Done { .. }) && !self.tasks.is_empty() {
                 events.push(Event::MissionComplete);
             }
             self.phase = Phase::Done {

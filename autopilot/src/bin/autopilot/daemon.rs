@@ -1,9 +1,19 @@
 //! `autopilot run` (also plain `autopilot --gcs ...`): the daemon's thin tokio shell around
-//! `autopilot::gcs::Gcs`. It owns the sockets, the clock, the files (parameters, plans, .tlog)
-//! and hands frames and the time to the core.
+//! `autopilot::gcs::Gcs` and the pilot (`autopilot::onboard::PilotVehicle`). It owns the
+//! sockets, the clock, the files (parameters, plans, .tlog) and the link threads (boat link,
+//! lidar), hands frames, sensor data and the time to the cores, and runs the 50 Hz control
+//! cycle. Poses come from external positioning over the GCS link (ODOMETRY,
+//! VISION_POSITION_ESTIMATE, ATT_POS_MOCAP; the simulator sends ground truth this way).
 
 use anyhow::{bail, Context as _};
-use autopilot::gcs::{frame, tiles::TerrainTiles, tlog, Context, Gcs, HoldVehicle, Params, PARAMS};
+use autopilot::gcs::{frame, tiles::OccupancyTiles, tlog, Context, Gcs, Params, PARAMS};
+use autopilot::lidar::LidarMount;
+use autopilot::map::OccupancyMap;
+use autopilot::onboard::links::{self, BoatEndpoint, FromBoat, FromLidar, LinkThread};
+use autopilot::onboard::PilotVehicle;
+use autopilot::pilot::{Pilot, PilotConfig};
+use autopilot::sensors::{Range, UltrasonicMount};
+use autopilot::vessel::VesselParams;
 use autopilot::world::{bundled, TerrainGrid};
 use std::collections::HashMap;
 use std::net::SocketAddr;
@@ -24,12 +34,17 @@ pub struct Args {
     /// Ground-station endpoint: udpout:HOST:PORT, udpin:ADDR:PORT or tcpin:ADDR:PORT (repeatable).
     #[arg(long = "gcs")]
     pub gcs: Vec<String>,
-    /// Boat link serial port (the boat link is not wired into the daemon yet).
+    /// Boat link: a serial port /dev/PORT[:BAUD] (115 200 by default), or udpout:HOST:PORT /
+    /// udpin:ADDR:PORT to a simulator. Without it thruster commands go nowhere.
     #[arg(long)]
     pub boat: Option<String>,
-    /// Lidar serial port (not wired into the daemon yet).
+    /// RPLidar serial port (115 200 baud). Without it the map is built from the ultrasonic
+    /// sensors only.
     #[arg(long)]
     pub lidar: Option<String>,
+    /// Thrust allocation mode: fixed, 1, 2, 3 or 4 (thesis chapter 4).
+    #[arg(long, default_value = "fixed")]
+    pub mode: String,
     /// Record every GCS-link frame, in and out, to this .tlog file.
     #[arg(long)]
     pub tlog: Option<PathBuf>,
@@ -167,9 +182,15 @@ pub fn start(args: Args, stop: Arc<Notify>) -> anyhow::Result<ExitCode> {
         .or(config.gcs.map.clone())
         .unwrap_or_else(|| "harbour".to_owned());
     let map = load_map(&map_name, config.gcs.resolution_m.unwrap_or(0.1))?;
-    if args.boat.is_some() || args.lidar.is_some() {
-        eprintln!("autopilot: --boat / --lidar accepted but not wired yet; running the holding stand-in vehicle");
-    }
+    let alloc_mode: autopilot::allocation::Mode = args
+        .mode
+        .parse()
+        .with_context(|| format!("--mode {:?}", args.mode))?;
+    let boat = args
+        .boat
+        .as_deref()
+        .map(str::parse::<BoatEndpoint>)
+        .transpose()?;
 
     let mut params = Params::new();
     params.register_all(PARAMS)?;
@@ -201,7 +222,26 @@ pub fn start(args: Args, stop: Arc<Notify>) -> anyhow::Result<ExitCode> {
         plans.clone(),
         mission::PointNed::new(start.x_m, start.y_m),
     )?;
-    let vehicle = HoldVehicle::new(start, plans);
+    let vessel = VesselParams::default();
+    let pilot = Pilot::new(PilotConfig::new(
+        *map.geometry(),
+        vessel,
+        alloc_mode,
+        Vec::new(),
+    ))
+    .context("setting up the pilot")?;
+    let thrust_max_n = vessel.limits.max_forward_thrust_n;
+    let vehicle = PilotVehicle::new(
+        pilot,
+        plans,
+        mission::PointNed::new(start.x_m, start.y_m),
+        thrust_max_n,
+    );
+    let io = Io {
+        boat,
+        lidar: args.lidar.clone(),
+        vessel,
+    };
     let tlog_file = match &args.tlog {
         Some(p) => {
             Some(std::fs::File::create(p).with_context(|| format!("--tlog {}", p.display()))?)
@@ -216,6 +256,7 @@ pub fn start(args: Args, stop: Arc<Notify>) -> anyhow::Result<ExitCode> {
         endpoints,
         gcs,
         vehicle,
+        io,
         map,
         tlog_file,
         params_path,
@@ -225,11 +266,22 @@ pub fn start(args: Args, stop: Arc<Notify>) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The boat's links, started by `serve`.
+struct Io {
+    boat: Option<BoatEndpoint>,
+    lidar: Option<String>,
+    vessel: VesselParams,
+}
+
+/// The control cycle period (50 Hz, thesis sec. 3.3).
+const CONTROL_PERIOD: Duration = Duration::from_millis(20);
+
 #[allow(clippy::too_many_arguments)]
 async fn serve(
     endpoints: Vec<Endpoint>,
     mut gcs: Gcs,
-    mut vehicle: HoldVehicle,
+    mut vehicle: PilotVehicle,
+    io: Io,
     map: TerrainGrid,
     tlog_file: Option<std::fs::File>,
     params_path: PathBuf,
@@ -284,23 +336,37 @@ async fn serve(
     let mut tcp: HashMap<SocketAddr, (frame::StreamDecoder, mpsc::Sender<Vec<u8>>)> =
         HashMap::new();
     let mut udp_stats = frame::DecodeStats::default();
-    let tiles = TerrainTiles(&map);
-    // Validation against the terrain until the planner's map is wired in (hull radius: thesis
-    // sec. 2.1, 0.274 m; the vessel model's default).
-    let start = vehicle_start(&vehicle);
-    let query = autopilot::gcs::terrain_query::TerrainQuery::new(&map, 0.274, start);
+    // Mission items are validated against the chart (the map file): a berth the boat has not
+    // mapped yet is still accepted. Tiles are the pilot's live map.
+    let start = vehicle.home();
+    let query =
+        autopilot::gcs::terrain_query::TerrainQuery::new(&map, io.vessel.hull_radius_m, start);
     let t0 = tokio::time::Instant::now();
+    let t0_std = std::time::Instant::now();
+    let (boat_tx, boat_rx) = std::sync::mpsc::channel::<FromBoat>();
+    let (lidar_tx, lidar_rx) = std::sync::mpsc::channel::<FromLidar>();
+    let mut _threads: Vec<LinkThread> = Vec::new();
+    let mut commands = None;
+    if let Some(ep) = &io.boat {
+        let (thread, tx) = links::spawn_boat(ep, &io.vessel.limits, t0_std, boat_tx)
+            .with_context(|| format!("--boat {ep:?}"))?;
+        _threads.push(thread);
+        commands = Some(tx);
+    }
+    if let Some(path) = &io.lidar {
+        _threads.push(links::spawn_lidar(path, LidarMount::default(), lidar_tx));
+    }
+    let mut snapshot: OccupancyMap = vehicle.pilot().navigation().map().clone();
+    let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
+    let mut control = tokio::time::interval(CONTROL_PERIOD);
+    control.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     let mut seq: u8 = 0;
     let mut send_errors: u64 = 0;
     loop {
         let now = t0.elapsed();
         let deadline = t0 + gcs.poll_at(now);
-        let mut ctx = Context {
-            vehicle: &mut vehicle,
-            map: Some(&query),
-            tiles: Some(&tiles),
-        };
         let mut received = Vec::new();
+        let mut cycle = false;
         tokio::select! {
             input = rx.recv() => match input {
                 Some(Input::Datagram(i, peer, data)) => {
@@ -321,10 +387,39 @@ async fn serve(
                 None => bail!("every transport closed"),
             },
             () = tokio::time::sleep_until(deadline) => {}
+            _ = control.tick() => cycle = true,
             _ = tokio::signal::ctrl_c() => break,
+            _ = term.recv() => break,
             () = stop.notified() => break,
         }
         let now = t0.elapsed();
+        if cycle {
+            let now_i = autopilot::time::Instant::from_micros(
+                u64::try_from(now.as_micros()).unwrap_or(u64::MAX),
+            );
+            drain_links(
+                &mut vehicle,
+                &boat_rx,
+                &lidar_rx,
+                now_i,
+                io.vessel.hull_radius_m,
+            );
+            vehicle.set_origin(gcs.origin().geo);
+            let cmd = vehicle.step(now_i);
+            if let Some(tx) = &commands {
+                let _ = tx.send((cmd, vehicle.armed()));
+            }
+            let live = vehicle.pilot().navigation().map();
+            if live.revision() != snapshot.revision() {
+                snapshot.clone_from(live);
+            }
+        }
+        let tiles = OccupancyTiles(&snapshot);
+        let mut ctx = Context {
+            vehicle: &mut vehicle,
+            map: Some(&query),
+            tiles: Some(&tiles),
+        };
         let mut out = Vec::new();
         for f in &received {
             if let Some(w) = tlog.as_mut() {
@@ -388,10 +483,34 @@ async fn serve(
     Ok(())
 }
 
-fn vehicle_start(v: &HoldVehicle) -> mission::PointNed {
-    use autopilot::gcs::Vehicle as _;
-    let s = v.state();
-    mission::PointNed::new(s.pose.x_m, s.pose.y_m)
+/// Hands what the link threads reported since the last cycle to the vehicle.
+fn drain_links(
+    vehicle: &mut PilotVehicle,
+    boat: &std::sync::mpsc::Receiver<FromBoat>,
+    lidar: &std::sync::mpsc::Receiver<FromLidar>,
+    now: autopilot::time::Instant,
+    hull_radius_m: f64,
+) {
+    while let Ok(m) = boat.try_recv() {
+        match m {
+            FromBoat::Status(s) => vehicle.battery(s.battery_v),
+            FromBoat::Distance(d) => vehicle.range(Range {
+                stamp: now,
+                mount: UltrasonicMount::on_hull(d.position, hull_radius_m),
+                distance_m: d.distance_m,
+            }),
+            FromBoat::Link { healthy, text } => vehicle.note(if healthy { 6 } else { 4 }, &text),
+        }
+    }
+    while let Ok(m) = lidar.try_recv() {
+        match m {
+            FromLidar::Scan(mut s) => {
+                s.stamp = now;
+                vehicle.scan(s);
+            }
+            FromLidar::Trouble(t) => vehicle.note(4, &t),
+        }
+    }
 }
 
 fn unix_us() -> u64 {

@@ -9,6 +9,8 @@ mod open_loop;
 mod run;
 mod scan;
 mod serve;
+mod signals;
+mod sitl;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -32,6 +34,9 @@ enum Command {
     /// Real-time SITL with the firmware in the loop: boat link and emulated RPLidar served on
     /// pseudo-terminals (or the boat link on UDP).
     Serve(serve::Args),
+    /// Interactive SITL for QGroundControl: simulator, daemon and map view as separate
+    /// processes over the real links.
+    Sitl(sitl::Args),
     /// Run one scenario file lock-step and write its report folder.
     Run(run::Args),
     /// The demo: explore the harbour, dock with a heading, take off, dock by side.
@@ -61,6 +66,7 @@ fn main() -> ExitCode {
         Command::Scan(args) => scan::run(args),
         Command::Map(args) => map::run(args),
         Command::Serve(args) => serve::run(args),
+        Command::Sitl(args) => sitl::run(args),
         Command::Run(args) => run::run(args),
         Command::Demo(args) => demo::run(args),
         Command::Bench(args) => bench::run(args),

@@ -1,25 +1,15 @@
-//! `sim serve`: SITL in real time with the firmware in the loop. The boat link (the
-//! firmware's serial port) is served on a pseudo-terminal at a stable path, or on UDP; an
-//! emulated RPLidar on a second pseudo-terminal. Prints where, then runs until the duration
-//! ends (or forever).
+//! `sim serve`: SITL in real time with the firmware in the loop (see [`sim::sitl`]). The boat
+//! link (the firmware's serial port) is served on a pseudo-terminal at a stable path, or on
+//! UDP; an emulated RPLidar on a second pseudo-terminal; optionally the ground-truth pose as
+//! ODOMETRY to a daemon. Prints where, then runs until the duration ends (or until Ctrl-C).
 
 use crate::map_args::MapArgs;
-use anyhow::Context;
-use autopilot::boatlink::{Link, Received, UdpLink};
-use autopilot::time::Instant;
-use autopilot::vessel::VesselParams;
-use firmware::boat::Params;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use sim::boatlink::{Electrics, FirmwareInLoop, PtyPort};
-use sim::lidar::{self, LidarConfig};
-use sim::lidar_emu::Emulator;
-use sim::ultrasonic::UltrasonicConfig;
-use sim::Boat;
+use sim::sitl::{BoatPortSpec, Sitl, SitlConfig};
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Duration;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 
 /// Flags of `sim serve`.
 #[derive(Debug, clap::Args)]
@@ -37,47 +27,16 @@ pub struct Args {
     /// Serve the emulated RPLidar on a pty published at this path.
     #[arg(long, value_name = "PATH", default_value = "/tmp/saucer-lidar")]
     lidar_pty: PathBuf,
+    /// Send the ground-truth pose as ODOMETRY (20 Hz) to this UDP address (a daemon's
+    /// `--gcs udpin:` endpoint), like a lab's motion capture.
+    #[arg(long, value_name = "ADDR")]
+    pose_to: Option<SocketAddr>,
     /// Stop after this many seconds (0: run until killed).
     #[arg(long, default_value_t = 0.0)]
     duration_s: f64,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-}
-
-enum BoatPort {
-    Pty(PtyPort),
-    Udp(UdpLink),
-}
-
-impl BoatPort {
-    fn read(&mut self, buf: &mut [u8]) -> anyhow::Result<(usize, bool)> {
-        match self {
-            Self::Pty(p) => Ok((p.read(buf, Duration::from_micros(200))?, false)),
-            Self::Udp(u) => match u.recv(buf, Duration::from_micros(200))? {
-                Received::Datagram(n) | Received::Stream(n) => Ok((n, true)),
-                Received::Nothing => Ok((0, true)),
-            },
-        }
-    }
-
-    fn write(&mut self, bytes: &[u8]) -> anyhow::Result<()> {
-        match self {
-            Self::Pty(p) => Ok(p.write_all(bytes)?),
-            Self::Udp(u) => {
-                // One frame per datagram; before any peer spoke there is nobody to send to.
-                let mut i = 0;
-                while i + 2 < bytes.len() {
-                    let n = (12 + usize::from(bytes[i + 1])).min(bytes.len() - i);
-                    if u.is_connected() {
-                        u.send(&bytes[i..i + n])?;
-                    }
-                    i += n;
-                }
-                Ok(())
-            }
-        }
-    }
 }
 
 /// Runs `sim serve`.
@@ -89,89 +48,33 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         anyhow::bail!("--duration-s {}: must be zero or positive", args.duration_s);
     }
     let (world, info) = args.map.load()?;
-    let start = info.map(|i| i.start).unwrap_or_default();
-    let boat = Boat::new(world, VesselParams::default(), start).context("placing the boat")?;
-    let mut fil = FirmwareInLoop::new(
-        boat,
-        Params::default(),
-        UltrasonicConfig::default(),
-        Electrics::default(),
-        args.seed,
-    )
-    .map_err(|e| anyhow::anyhow!("firmware parameters: {e:?}"))?;
-
-    let mut port = match args.boatlink_udp {
-        Some(addr) => {
-            let u = UdpLink::bind(addr, None).with_context(|| format!("--boatlink-udp {addr}"))?;
-            println!("boat link: udp {}", u.local_addr()?);
-            BoatPort::Udp(u)
-        }
-        None => {
-            let path = args
-                .boatlink_pty
+    let boat_port = match args.boatlink_udp {
+        Some(a) => BoatPortSpec::Udp(a),
+        None => BoatPortSpec::Pty(
+            args.boatlink_pty
                 .clone()
-                .unwrap_or_else(|| PathBuf::from("/tmp/saucer-boatlink"));
-            let p = PtyPort::open(&path)
-                .with_context(|| format!("--boatlink-pty {}", path.display()))?;
-            println!(
-                "boat link: pty {} -> {} (115200 8N1)",
-                path.display(),
-                p.slave_name()
-            );
-            BoatPort::Pty(p)
-        }
+                .unwrap_or_else(|| PathBuf::from("/tmp/saucer-boatlink")),
+        ),
     };
-    let mut lidar_port = PtyPort::open(&args.lidar_pty)
-        .with_context(|| format!("--lidar-pty {}", args.lidar_pty.display()))?;
-    println!(
-        "lidar: pty {} -> {} (RPLidar A1 protocol, 115200)",
-        args.lidar_pty.display(),
-        lidar_port.slave_name()
-    );
-
-    let lidar_cfg = LidarConfig::default();
-    let mut emulator = Emulator::new(lidar_cfg.sample_rate_hz);
-    let mut rng = ChaCha8Rng::seed_from_u64(args.seed ^ 0x11DA);
-    let wall0 = std::time::Instant::now();
-    let mut buf = [0u8; 2048];
-    let mut out = Vec::new();
-    loop {
-        let sim_s = fil.time().as_secs_f64();
-        if args.duration_s > 0.0 && sim_s >= args.duration_s {
-            break;
-        }
-        let (n, datagram) = port.read(&mut buf)?;
-        if n > 0 {
-            fil.receive(&buf[..n]);
-        }
-        let _ = datagram;
-        fil.step();
-        out.clear();
-        fil.transmit(&mut out);
-        port.write(&out)?;
-
-        let n = lidar_port.read(&mut buf, Duration::ZERO)?;
-        let now = fil.time();
-        emulator.receive(&buf[..n], now);
-        let (world, pose) = (fil.boat().world(), fil.boat().pose());
-        let mut source = |t: Instant| lidar::scan(world, pose, &lidar_cfg, t, &mut rng);
-        emulator.poll(now, &mut source);
-        out.clear();
-        emulator.transmit(&mut out);
-        lidar_port.write_all(&out)?;
-
-        // Real time: sleep until the wall clock catches up with the simulation.
-        let ahead =
-            Duration::from_secs_f64(fil.time().as_secs_f64()).saturating_sub(wall0.elapsed());
-        std::thread::sleep(ahead);
+    let sitl = Sitl::open(SitlConfig {
+        world,
+        start: info.map(|i| i.start).unwrap_or_default(),
+        seed: args.seed,
+        boat_port,
+        lidar_pty: args.lidar_pty.clone(),
+        pose_to: args.pose_to,
+        pose_rate_hz: 20.0,
+        duration_s: args.duration_s,
+    })?;
+    for e in &sitl.endpoints {
+        println!("{e}");
     }
-    let c = fil.firmware().counters();
+    let stop = Arc::new(AtomicBool::new(false));
+    crate::signals::stop_on_signal(stop.clone())?;
+    let s = sitl.run(&stop)?;
     eprintln!(
-        "sim serve: {:.1} s, {} commands applied, {} watchdog trips, {} lidar nodes",
-        fil.time().as_secs_f64(),
-        c.gate.applied,
-        c.gate.trips,
-        emulator.stats().nodes
+        "sim serve: {:.1} s, {} commands applied, {} watchdog trips, {} lidar nodes, {} poses sent",
+        s.sim_s, s.commands_applied, s.watchdog_trips, s.lidar_nodes, s.poses_sent
     );
     Ok(ExitCode::SUCCESS)
 }

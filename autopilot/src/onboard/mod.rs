@@ -1,0 +1,10 @@
+//! The autopilot on board, as the daemon runs it: the [`crate::pilot::Pilot`] behind the
+//! ground-station link's [`crate::gcs::Vehicle`] seam ([`vehicle`]), and the mission items a
+//! ground station uploads turned into the pilot's tasks ([`tasks`]).
+
+pub mod links;
+pub mod tasks;
+pub mod vehicle;
+
+pub use tasks::{expand, Expanded};
+pub use vehicle::PilotVehicle;

@@ -1,0 +1,458 @@
+//! [`PilotVehicle`]: the autopilot core ([`Pilot`]) as the ground-station link sees it
+//! ([`Vehicle`]): operator requests become task lists, pilot events become STATUSTEXT lines
+//! and MISSION_ITEM_REACHED, and the latest estimate is the telemetry.
+//!
+//! Pure: the daemon passes the time, the sensor data and the pose measurements in and sends the
+//! thruster command [`PilotVehicle::step`] returns. Safety rules that live here:
+//! - disarmed, or without a fresh pose, the command is neutral (zero thrust, angles kept);
+//! - a pose older than [`PilotVehicle::POSE_TIMEOUT_S`] stops the thrusters and says so once;
+//! - arming needs a pose unless forced.
+
+use super::tasks::{expand, Expanded};
+use crate::actuation::ThrusterCommand;
+use crate::frames::PoseNed;
+use crate::gcs::{Mode, Outcome, Vehicle, VehicleCommand, VehicleEvent, VehicleState};
+use crate::pilot::{Activity, Event, Inputs, Pilot, PoseMeasurement, Task, Telemetry};
+use crate::sensors::{Range, Scan};
+use crate::time::Instant;
+use mission::{FlatEarth, Plans, PointNed};
+
+/// MAV_SEVERITY_WARNING.
+const WARNING: u8 = 4;
+/// MAV_SEVERITY_INFO.
+const INFO: u8 = 6;
+
+/// The pilot behind the GCS link.
+pub struct PilotVehicle {
+    pilot: Pilot,
+    plans: Plans,
+    origin: Option<FlatEarth>,
+    home: PointNed,
+    mode: Mode,
+    armed: bool,
+    /// Mission sequence number of each task of the running list (empty: not a mission).
+    seqs: Vec<u16>,
+    mission_seq: u16,
+    docked: bool,
+    /// Inputs gathered since the last cycle.
+    pending_pose: Option<PoseMeasurement>,
+    pending_scan: Option<Scan>,
+    pending_ranges: Vec<Range>,
+    last_pose_at: Option<Instant>,
+    pose_lost_reported: bool,
+    latest_scan: Option<Scan>,
+    latest_ranges: Vec<Range>,
+    battery_v: f64,
+    thrust_max_n: f64,
+    last_command: ThrusterCommand,
+    telemetry: Option<Telemetry>,
+    events: Vec<VehicleEvent>,
+}
+
+impl PilotVehicle {
+    /// A pose older than this [s] stops the thrusters.
+    pub const POSE_TIMEOUT_S: f64 = 1.0;
+
+    /// Holding, disarmed, with `plans` stored and home at `home`. `thrust_max_n` scales the
+    /// throttle telemetry.
+    #[must_use]
+    pub fn new(mut pilot: Pilot, plans: Plans, home: PointNed, thrust_max_n: f64) -> Self {
+        pilot.replace_tasks(Vec::new());
+        Self {
+            pilot,
+            plans,
+            origin: None,
+            home,
+            mode: Mode::Hold,
+            armed: false,
+            seqs: Vec::new(),
+            mission_seq: 0,
+            docked: false,
+            pending_pose: None,
+            pending_scan: None,
+            pending_ranges: Vec::new(),
+            last_pose_at: None,
+            pose_lost_reported: false,
+            latest_scan: None,
+            latest_ranges: Vec::new(),
+            battery_v: f64::NAN,
+            thrust_max_n,
+            last_command: ThrusterCommand::default(),
+            telemetry: None,
+            events: Vec::new(),
+        }
+    }
+
+    /// The pilot (map, path) for telemetry and tiles.
+    #[must_use]
+    pub fn pilot(&self) -> &Pilot {
+        &self.pilot
+    }
+
+    /// Where Return goes.
+    #[must_use]
+    pub fn home(&self) -> PointNed {
+        self.home
+    }
+
+    /// The geodetic origin global mission items are placed with.
+    pub fn set_origin(&mut self, origin: FlatEarth) {
+        self.origin = Some(origin);
+    }
+
+    /// A pose measurement (external positioning or SLAM), used on the next cycle. Non-finite
+    /// poses are dropped with a warning.
+    pub fn measure_pose(&mut self, m: PoseMeasurement) {
+        let p = m.pose;
+        if p.x_m.is_finite() && p.y_m.is_finite() && p.psi_rad.is_finite() {
+            self.pending_pose = Some(m);
+        } else {
+            self.text(WARNING, "Pose: non-finite measurement dropped");
+        }
+    }
+
+    /// A complete lidar revolution, used on the next cycle.
+    pub fn scan(&mut self, scan: Scan) {
+        self.pending_scan = Some(scan);
+    }
+
+    /// An ultrasonic reading, used on the next cycle.
+    pub fn range(&mut self, r: Range) {
+        if self.pending_ranges.len() < 64 {
+            self.pending_ranges.push(r);
+        }
+    }
+
+    /// A STATUSTEXT line from the daemon's links (boat link lost, lidar trouble).
+    pub fn note(&mut self, severity: u8, text: &str) {
+        self.text(severity, text);
+    }
+
+    /// Whether the thrusters may move.
+    #[must_use]
+    pub fn armed(&self) -> bool {
+        self.armed
+    }
+
+    /// The battery voltage the boat reported [V].
+    pub fn battery(&mut self, volts: f64) {
+        self.battery_v = volts;
+    }
+
+    /// One control cycle at `now`: the command to send to the boat.
+    pub fn step(&mut self, now: Instant) -> ThrusterCommand {
+        let pose = self.pending_pose.take();
+        if let Some(p) = pose {
+            self.last_pose_at = Some(p.stamp.min(now));
+            self.pose_lost_reported = false;
+        }
+        let scan = self.pending_scan.take();
+        let ranges = std::mem::take(&mut self.pending_ranges);
+        let inputs = Inputs {
+            scan: scan.as_ref(),
+            ranges: &ranges,
+            pose,
+            applied: self.last_command,
+        };
+        let out = self.pilot.step(now, &inputs);
+        if let Some(s) = scan {
+            self.latest_scan = Some(s);
+        }
+        for r in ranges {
+            let i = r.mount.position.index();
+            match self
+                .latest_ranges
+                .iter_mut()
+                .find(|q| q.mount.position.index() == i)
+            {
+                Some(q) => *q = r,
+                None => self.latest_ranges.push(r),
+            }
+        }
+        for e in out.events {
+            self.event(e);
+        }
+        self.telemetry = Some(out.telemetry);
+        let fresh = self
+            .last_pose_at
+            .is_some_and(|t| now.saturating_since(t).as_secs_f64() <= Self::POSE_TIMEOUT_S);
+        if self.armed && !fresh && !self.pose_lost_reported && self.last_pose_at.is_some() {
+            self.pose_lost_reported = true;
+            self.text(
+                WARNING,
+                "Pose: no measurement for 1 s; thrusters stopped until it returns",
+            );
+        }
+        let command = if self.armed && fresh {
+            out.command
+        } else {
+            ThrusterCommand {
+                thrust_n: [0.0; 3],
+                angle_body_rad: self.last_command.angle_body_rad,
+            }
+        };
+        self.last_command = command;
+        command
+    }
+
+    fn text(&mut self, severity: u8, text: &str) {
+        self.events.push(VehicleEvent::Text {
+            severity,
+            text: text.to_owned(),
+        });
+    }
+
+    fn seq_of(&self, index: usize) -> Option<u16> {
+        self.seqs.get(index).copied()
+    }
+
+    fn event(&mut self, e: Event) {
+        match e {
+            Event::ItemStarted { index } => {
+                if let Some(s) = self.seq_of(index) {
+                    self.mission_seq = s;
+                }
+            }
+            Event::ItemReached { index } => {
+                // A waypoint with a hold is two tasks: report the item once, after the hold.
+                let next_same = self.seq_of(index + 1) == self.seq_of(index);
+                if let (Some(s), false) = (self.seq_of(index), next_same) {
+                    self.events.push(VehicleEvent::ItemReached(s));
+                }
+            }
+            Event::DockComplete { berth, .. } => {
+                self.docked = true;
+                self.text(
+                    INFO,
+                    &format!(
+                        "Dock: complete at {:.2} m N, {:.2} m E, heading {:.0} deg",
+                        berth.x_m,
+                        berth.y_m,
+                        berth.psi_rad.to_degrees().rem_euclid(360.0)
+                    ),
+                );
+            }
+            Event::ExplorationDone { known_fraction } => self.text(
+                INFO,
+                &format!(
+                    "Explore: done, {:.0} % of the map known; returning to the start",
+                    known_fraction * 100.0
+                ),
+            ),
+            Event::Aborted { index, reason } => {
+                let what = match self.seq_of(index) {
+                    Some(s) => format!("Mission: item {s} aborted: {reason}"),
+                    None => format!("{}: aborted: {reason}", mode_name(self.mode)),
+                };
+                self.text(WARNING, &what);
+            }
+            Event::MissionComplete => {
+                let what = if self.seqs.is_empty() {
+                    format!("{}: done, holding", mode_name(self.mode))
+                } else {
+                    "Mission: complete, holding".to_owned()
+                };
+                self.text(INFO, &what);
+                self.mode = Mode::Hold;
+                self.seqs.clear();
+            }
+            Event::Warning { message } => self.text(WARNING, &message),
+        }
+    }
+
+    /// Runs `tasks` (not a mission: no sequence numbers), leaving a berth first if docked.
+    fn run(&mut self, mode: Mode, tasks: Vec<Task>) {
+        let mut all = Vec::with_capacity(tasks.len() + 1);
+        if self.docked && !tasks.is_empty() {
+            all.push(Task::TakeOff);
+            self.docked = false;
+        }
+        all.extend(tasks);
+        self.seqs.clear();
+        self.mode = mode;
+        self.pilot.replace_tasks(all);
+    }
+
+    fn start_mission(&mut self, first: u16) -> Outcome {
+        let items = &self.plans.mission.items;
+        if usize::from(first) >= items.len() {
+            return Outcome::Denied(if items.is_empty() {
+                "Auto: no mission uploaded".to_owned()
+            } else {
+                format!("Mission: no item {first} (it has {})", items.len())
+            });
+        }
+        let Expanded {
+            mut tasks,
+            mut seqs,
+            notes,
+        } = expand(items, first, self.home, self.origin);
+        for n in notes {
+            self.text(WARNING, &n);
+        }
+        if tasks.is_empty() {
+            return Outcome::Denied("Mission: nothing to do from that item on".to_owned());
+        }
+        if self.docked && !matches!(tasks.first(), Some(Task::TakeOff)) {
+            tasks.insert(0, Task::TakeOff);
+            seqs.insert(0, first);
+        }
+        self.docked = false;
+        self.mission_seq = first;
+        self.mode = Mode::Auto;
+        self.seqs = seqs;
+        self.pilot.replace_tasks(tasks);
+        Outcome::Accepted
+    }
+
+    fn pose_now(&self) -> Option<PoseNed> {
+        self.telemetry
+            .filter(|t| t.activity != Activity::WaitingForPose)
+            .map(|t| t.pose)
+    }
+}
+
+fn mode_name(m: Mode) -> &'static str {
+    match m {
+        Mode::Manual => "Manual",
+        Mode::Hold => "Hold",
+        Mode::Explore => "Explore",
+        Mode::Auto => "Auto",
+        Mode::Guided => "Guided",
+        Mode::Dock => "Dock",
+        Mode::Return => "Return",
+    }
+}
+
+impl Vehicle for PilotVehicle {
+    fn state(&self) -> VehicleState {
+        let t = self.telemetry;
+        let pose = self.pose_now();
+        let mean_thrust = self
+            .last_command
+            .thrust_n
+            .iter()
+            .map(|f| f.abs())
+            .sum::<f64>()
+            / 3.0;
+        VehicleState {
+            pose: pose.unwrap_or_default(),
+            velocity_body: t.map(|t| t.velocity).unwrap_or_default(),
+            armed: self.armed,
+            mode: self.mode,
+            battery_voltage_v: self.battery_v,
+            throttle: if self.thrust_max_n > 0.0 {
+                (mean_thrust / self.thrust_max_n).clamp(0.0, 1.0)
+            } else {
+                0.0
+            },
+            ranges: self.latest_ranges.clone(),
+            scan: self.latest_scan.clone(),
+            mission_seq: self.mission_seq,
+            mission_active: self.mode == Mode::Auto && !self.seqs.is_empty(),
+            docked: self.docked,
+            pose_valid: pose.is_some() && !self.pose_lost_reported,
+        }
+    }
+
+    fn command(&mut self, cmd: VehicleCommand) -> Outcome {
+        match cmd {
+            VehicleCommand::Arm { arm, force } => {
+                if arm && !force && self.pose_now().is_none() {
+                    return Outcome::Rejected(
+                        "Arm: no pose yet (external positioning or SLAM)".to_owned(),
+                    );
+                }
+                if arm && !self.armed {
+                    // Home is where the boat was armed (as ArduPilot does).
+                    if let Some(p) = self.pose_now() {
+                        self.home = PointNed::new(p.x_m, p.y_m);
+                    }
+                }
+                self.armed = arm;
+                Outcome::Accepted
+            }
+            VehicleCommand::SetMode(m) => match m {
+                Mode::Manual => Outcome::Denied(
+                    "Manual: this boat takes no manual control input; use Hold or Guided"
+                        .to_owned(),
+                ),
+                Mode::Hold | Mode::Guided => {
+                    self.run(m, Vec::new());
+                    Outcome::Accepted
+                }
+                Mode::Explore => {
+                    self.run(m, vec![Task::Explore]);
+                    Outcome::Accepted
+                }
+                Mode::Auto => self.start_mission(self.mission_seq),
+                Mode::Dock => Outcome::Denied(
+                    "Dock: send a dock command with a berth (MAV_CMD_SAUCER_NAV_DOCK) or a \
+                     mission that ends in a dock item"
+                        .to_owned(),
+                ),
+                Mode::Return => self.command(VehicleCommand::ReturnHome),
+            },
+            VehicleCommand::PlansChanged(p) => {
+                self.plans = p;
+                if self.mode == Mode::Auto {
+                    // The running mission was replaced: hold until told to start again.
+                    self.run(Mode::Hold, Vec::new());
+                    self.text(WARNING, "Mission: replaced while running; holding");
+                }
+                self.mission_seq = 0;
+                Outcome::Accepted
+            }
+            VehicleCommand::StartMission { first } => self.start_mission(first),
+            VehicleCommand::SetMissionCurrent(seq) => {
+                if usize::from(seq) >= self.plans.mission.items.len() {
+                    return Outcome::Denied(format!("Mission: no item {seq}"));
+                }
+                if self.mode == Mode::Auto {
+                    return self.start_mission(seq);
+                }
+                self.mission_seq = seq;
+                Outcome::Accepted
+            }
+            VehicleCommand::GoTo { point, heading_rad } => {
+                let task = Task::Goto {
+                    x_m: point.north_m,
+                    y_m: point.east_m,
+                    heading_rad: heading_rad.is_finite().then_some(heading_rad),
+                };
+                self.run(Mode::Guided, vec![task]);
+                Outcome::Accepted
+            }
+            VehicleCommand::Dock(d) => {
+                let mut e = expand(&[mission::Item::Dock(d)], 0, self.home, self.origin);
+                if let Some(n) = e.notes.pop().filter(|_| e.tasks.is_empty()) {
+                    return Outcome::Denied(n);
+                }
+                self.run(Mode::Dock, e.tasks);
+                Outcome::Accepted
+            }
+            VehicleCommand::ReturnHome => {
+                let home = Task::Goto {
+                    x_m: self.home.north_m,
+                    y_m: self.home.east_m,
+                    heading_rad: None,
+                };
+                self.run(Mode::Return, vec![home]);
+                Outcome::Accepted
+            }
+            VehicleCommand::SetHome(p) => {
+                self.home = p;
+                Outcome::Accepted
+            }
+        }
+    }
+
+    fn take_events(&mut self) -> Vec<VehicleEvent> {
+        std::mem::take(&mut self.events)
+    }
+
+    fn measure_pose(&mut self, received: std::time::Duration, pose: PoseNed) {
+        let stamp = Instant::from_micros(u64::try_from(received.as_micros()).unwrap_or(u64::MAX));
+        PilotVehicle::measure_pose(self, PoseMeasurement { stamp, pose });
+    }
+}

@@ -1,0 +1,217 @@
+//! End-to-end SITL: the simulator (firmware in the loop, emulated RPLidar on a pty, ground-truth
+//! ODOMETRY) and the daemon (in-process, its real shell) over the real links, driven by the test
+//! ground station as QGroundControl would: arm, send a guided dock, see "Dock: complete".
+//! Real time: the dock takes about a minute.
+#![allow(clippy::unwrap_used, missing_docs)]
+
+use autopilot::frames::wrap_pi;
+use autopilot::gcs::tiles::Mirror;
+use autopilot::world::{Cell, Terrain};
+use mav_dialect::saucer::*;
+use saucer_tests::daemon::{temp_dir, Daemon, Options};
+use saucer_tests::GroundStation;
+use sim::sitl::{BoatPortSpec, Sitl, SitlConfig, SitlSummary};
+use sim::World;
+use std::net::{SocketAddr, UdpSocket};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+fn free_port() -> SocketAddr {
+    UdpSocket::bind(("127.0.0.1", 0))
+        .unwrap()
+        .local_addr()
+        .unwrap()
+}
+
+struct Rig {
+    gs: GroundStation,
+    daemon: Option<Daemon>,
+    stop: Arc<AtomicBool>,
+    sim: Option<JoinHandle<SitlSummary>>,
+    world: World,
+}
+
+impl Rig {
+    fn start(name: &str, map: &str, start: autopilot::frames::PoseNed) -> Rig {
+        let dir = temp_dir(name);
+        let (world, _) = World::bundled(map).unwrap();
+        let boat = free_port();
+        let pose = free_port();
+        let lidar = dir.join("lidar");
+        let cfg = SitlConfig {
+            world: world.clone(),
+            start,
+            seed: 5,
+            boat_port: BoatPortSpec::Udp(boat),
+            lidar_pty: lidar.clone(),
+            pose_to: Some(pose),
+            pose_rate_hz: 20.0,
+            duration_s: 0.0,
+        };
+        let stop = Arc::new(AtomicBool::new(false));
+        let s = stop.clone();
+        // The firmware-in-the-loop model is not Send: open it on its own thread.
+        let (ready_tx, ready_rx) = std::sync::mpsc::channel();
+        let sim = std::thread::spawn(move || {
+            let sitl = Sitl::open(cfg).unwrap();
+            ready_tx.send(()).unwrap();
+            sitl.run(&s).unwrap()
+        });
+        ready_rx.recv_timeout(Duration::from_secs(5)).unwrap();
+        let gs = GroundStation::bind().unwrap();
+        let daemon = Daemon::start(&Options {
+            gcs: vec![
+                format!("udpin:{pose}"),
+                format!("udpout:127.0.0.1:{}", gs.port().unwrap()),
+            ],
+            state_dir: dir.join("state"),
+            map: Some(map.to_owned()),
+            boat: Some(format!("udpout:{boat}")),
+            lidar: Some(lidar.to_str().unwrap().to_owned()),
+            ..Options::default()
+        });
+        Rig {
+            gs,
+            daemon: Some(daemon),
+            stop,
+            sim: Some(sim),
+            world,
+        }
+    }
+
+    fn stop(mut self) -> SitlSummary {
+        self.daemon.take().unwrap().stop().unwrap();
+        self.stop.store(true, Ordering::Relaxed);
+        self.sim.take().unwrap().join().unwrap()
+    }
+
+    /// Waits for a STATUSTEXT starting with `prefix`; fails early on an abort.
+    fn wait_text(&mut self, prefix: &str, timeout: Duration) -> String {
+        let p = prefix.to_owned();
+        self.gs
+            .expect(prefix, timeout, |f| match &f.message {
+                Some(MavMessage::STATUSTEXT(t)) => {
+                    let text = t.text.to_str().unwrap_or("").to_owned();
+                    assert!(!text.contains("aborted"), "{text}");
+                    text.starts_with(&p).then_some(text)
+                }
+                _ => None,
+            })
+            .unwrap_or_else(|e| panic!("{e}; texts so far: {:?}", self.gs.texts()))
+    }
+}
+
+impl Drop for Rig {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Local NED metres as a mission item's LOCAL_NED x / y (m × 1e4).
+fn local(m: f64) -> i32 {
+    (m * 1e4).round() as i32
+}
+
+const DOCK: u16 = 45_100;
+const FRAME_LOCAL_NED: u8 = 1;
+
+#[test]
+fn guided_dock_completes_over_the_real_links() {
+    let start = autopilot::frames::PoseNed::new(10.0, 10.0, 0.0);
+    let mut rig = Rig::start("sitl-dock", "open", start);
+    rig.gs.wait_heartbeat(Duration::from_secs(5)).unwrap();
+    // Arming waits for the first ODOMETRY from the simulator.
+    let end = Instant::now() + Duration::from_secs(10);
+    while rig
+        .gs
+        .command(400, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+        .unwrap()
+        != 0
+    {
+        assert!(Instant::now() < end, "never armed: {:?}", rig.gs.texts());
+        rig.gs.pump(Duration::from_millis(200));
+    }
+    // A berth outside the map is refused in words, and nothing moves.
+    let r = rig
+        .gs
+        .command_int(
+            DOCK,
+            FRAME_LOCAL_NED,
+            [0.0, 0.0, 0.0, 90.0],
+            [local(500.0), local(11.0)],
+            0.0,
+        )
+        .unwrap();
+    assert_eq!(r, 2, "MAV_RESULT_DENIED for a berth outside the map");
+    rig.wait_text("Dock:", Duration::from_secs(2));
+    // The berth: 3 m ahead, 1 m to starboard, heading 90° (east).
+    let (bx, by, bpsi) = (13.0, 11.0, 90f64.to_radians());
+    let r = rig
+        .gs
+        .command_int(
+            DOCK,
+            FRAME_LOCAL_NED,
+            [0.0, 0.0, 0.0, 90.0],
+            [local(bx), local(by)],
+            0.0,
+        )
+        .unwrap();
+    assert_eq!(r, 0, "dock accepted: {:?}", rig.gs.texts());
+    let text = rig.wait_text("Dock: complete", Duration::from_secs(150));
+    // The live map reached the ground station: a full tile sync mirrors cells the lidar has
+    // seen, and they agree with the world.
+    assert_eq!(
+        rig.gs.param_set("MAP_TILE_BPS", 50_000.0).unwrap(),
+        50_000.0
+    );
+    let since = rig.gs.log.len();
+    assert_eq!(rig.gs.request_message(53_001, 0.0).unwrap(), 0);
+    let g = *rig.world.grid().geometry();
+    let n_tiles = g.rows.div_ceil(16) * g.cols.div_ceil(16);
+    let mut mirror = Mirror::default();
+    let mut seen = std::collections::BTreeSet::new();
+    let end = Instant::now() + Duration::from_secs(10);
+    while seen.len() < n_tiles && Instant::now() < end {
+        rig.gs.pump(Duration::from_millis(50));
+        for r in &rig.gs.log[since..] {
+            match &r.frame.message {
+                Some(MavMessage::MAP_INFO(i)) if mirror.tile_size == 0 => mirror.apply_info(i),
+                Some(MavMessage::MAP_TILE(t))
+                    if mirror.tile_size > 0 && seen.insert((t.tile_row, t.tile_col)) =>
+                {
+                    mirror.apply_tile(t).unwrap();
+                }
+                _ => {}
+            }
+        }
+    }
+    assert_eq!(seen.len(), n_tiles, "every tile arrived");
+    let (mut free, mut free_ok) = (0usize, 0usize);
+    for r in 0..g.rows {
+        for c in 0..g.cols {
+            if mirror.cells[r * g.cols + c] & 0b11 == 1 {
+                free += 1;
+                free_ok +=
+                    usize::from(rig.world.grid().get(Cell::new(r, c)) != Some(Terrain::Occupied));
+            }
+        }
+    }
+    assert!(free > 2_000, "the lidar mapped free water: {free} cells");
+    assert!(
+        free_ok as f64 >= 0.99 * free as f64,
+        "mapped free cells are water in the world: {free_ok} of {free}"
+    );
+    let s = rig.stop();
+    let e = ((s.final_pose.x_m - bx).powi(2) + (s.final_pose.y_m - by).powi(2)).sqrt();
+    let eh = wrap_pi(s.final_pose.psi_rad - bpsi).abs().to_degrees();
+    eprintln!("{text}; true error {e:.3} m, {eh:.2} deg; {s:?}");
+    assert!(
+        e < 0.05,
+        "true position error {e:.3} m (tolerance 0.05 m); {text}"
+    );
+    assert!(eh < 3.0, "true heading error {eh:.2} deg (tolerance 3 deg)");
+    assert_eq!(s.contacts, 0, "no hull contact");
+    assert!(s.watchdog_trips == 0, "the firmware watchdog never tripped");
+}
