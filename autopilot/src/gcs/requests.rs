@@ -327,7 +327,13 @@ impl Gcs {
                 self.send(tm::sys_status(s, d.frames, d.dropped));
             }
             id::ATTITUDE => self.send(tm::attitude(s, now)),
-            id::LOCAL_POSITION_NED => self.send(tm::local_position(s, now)),
+            id::LOCAL_POSITION_NED => {
+                // No position before the first pose: a ground station would draw a jump
+                // from the origin.
+                if s.pose_valid {
+                    self.send(tm::local_position(s, now));
+                }
+            }
             id::GLOBAL_POSITION_INT => {
                 if let Some(m) = tm::global_position(s, &origin, now) {
                     self.send(m);

@@ -84,6 +84,9 @@ pub struct ScanOutcome {
     pub beams_dropped: usize,
     /// Cells whose lidar state changed.
     pub cells_changed: usize,
+    /// No-return beams taken for dropouts (both neighbours hit something well inside the
+    /// range) and not used to clear.
+    pub dropouts: usize,
 }
 
 /// The layered occupancy map.
@@ -260,6 +263,10 @@ impl OccupancyMap {
     /// Integrates one lidar revolution taken at `pose` (the lidar at the hull centre): the
     /// cells along each beam become more free, the end cell more occupied; beams with no return
     /// or at the sensor's maximum range only clear. Exact grid traversal, no allocation.
+    ///
+    /// A beam with no return whose two neighbours both hit something closer than 90 % of the
+    /// maximum range is a dropout, not open water: an RPLidar reports both as distance 0, and
+    /// clearing along it would cut a free ray through a quay wall. It is skipped and counted.
     pub fn update_scan(&mut self, pose: PoseNed, scan: &Scan) -> ScanOutcome {
         let mut out = ScanOutcome::default();
         let (rows, cols) = self.size();
@@ -270,7 +277,18 @@ impl OccupancyMap {
         let (hit, miss) = (self.params.log_odds_hit, self.params.log_odds_miss);
         let (lo, hi) = (self.params.log_odds_min, self.params.log_odds_max);
         let max_m = scan.range_max_m;
-        for beam in &scan.beams {
+        let n = scan.beams.len();
+        let near_hit = |i: usize| {
+            scan.beams
+                .get(i % n.max(1))
+                .and_then(|b| b.range_m)
+                .is_some_and(|r| r.is_finite() && r >= scan.range_min_m && r < 0.9 * max_m)
+        };
+        for (i, beam) in scan.beams.iter().enumerate() {
+            if beam.range_m.is_none() && n >= 3 && near_hit(i + n - 1) && near_hit(i + 1) {
+                out.dropouts += 1;
+                continue;
+            }
             let (range_m, hits) = match beam.range_m {
                 Some(r) if r.is_finite() && r >= scan.range_min_m && r < max_m => (r, true),
                 Some(r) if r.is_finite() && r >= max_m => (max_m, false),

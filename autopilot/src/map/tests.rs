@@ -310,3 +310,44 @@ fn reachable_region_stops_at_walls_and_corners() {
     reach.fill(&cost, 30 * N + 20, true);
     assert!(reach.contains(10 * N + 20));
 }
+
+#[test]
+fn a_dropout_inside_a_wall_does_not_cut_a_free_ray_through_it() {
+    // A wall 1 m north seen by five beams, the middle one without a return.
+    let pose = PoseNed::new(2.05, 2.05, 0.0);
+    let beam = |deg: f64, r: Option<f64>| Beam {
+        angle_body_rad: deg.to_radians(),
+        range_m: r,
+    };
+    let wall = |mid: Option<f64>| {
+        scan(vec![
+            beam(-4.0, Some(1.0)),
+            beam(-2.0, Some(1.0)),
+            beam(0.0, mid),
+            beam(2.0, Some(1.0)),
+            beam(4.0, Some(1.0)),
+        ])
+    };
+    let mut m = map_with(MapParams::default());
+    let beyond = idx_at(&m, 3.35, 2.05); // 1.3 m north, behind the wall
+    for _ in 0..5 {
+        let out = m.update_scan(pose, &wall(None));
+        assert_eq!(out.dropouts, 1);
+    }
+    assert_eq!(
+        m.lidar(beyond),
+        LidarState::Unknown,
+        "no free ray behind the wall"
+    );
+    // With open water on one side the same no-return beam is real and clears.
+    let mut m = map_with(MapParams::default());
+    let open = scan(vec![
+        beam(-2.0, Some(1.0)),
+        beam(0.0, None),
+        beam(2.0, None),
+    ]);
+    for _ in 0..5 {
+        assert_eq!(m.update_scan(pose, &open).dropouts, 0);
+    }
+    assert_eq!(m.lidar(beyond), LidarState::Free);
+}

@@ -40,6 +40,8 @@ pub struct PilotVehicle {
     pending_ranges: Vec<Range>,
     last_pose_at: Option<Instant>,
     pose_lost_reported: bool,
+    /// The last pose measurement is younger than the timeout.
+    pose_fresh: bool,
     latest_scan: Option<Scan>,
     latest_ranges: Vec<Range>,
     battery_v: f64,
@@ -73,6 +75,7 @@ impl PilotVehicle {
             pending_ranges: Vec::new(),
             last_pose_at: None,
             pose_lost_reported: false,
+            pose_fresh: false,
             latest_scan: None,
             latest_ranges: Vec::new(),
             battery_v: f64::NAN,
@@ -176,6 +179,7 @@ impl PilotVehicle {
         let fresh = self
             .last_pose_at
             .is_some_and(|t| now.saturating_since(t).as_secs_f64() <= Self::POSE_TIMEOUT_S);
+        self.pose_fresh = fresh;
         if self.armed && !fresh && !self.pose_lost_reported && self.last_pose_at.is_some() {
             self.pose_lost_reported = true;
             self.text(
@@ -351,14 +355,14 @@ impl Vehicle for PilotVehicle {
             mission_seq: self.mission_seq,
             mission_active: self.mode == Mode::Auto && !self.seqs.is_empty(),
             docked: self.docked,
-            pose_valid: pose.is_some() && !self.pose_lost_reported,
+            pose_valid: pose.is_some() && self.pose_fresh,
         }
     }
 
     fn command(&mut self, cmd: VehicleCommand) -> Outcome {
         match cmd {
             VehicleCommand::Arm { arm, force } => {
-                if arm && !force && self.pose_now().is_none() {
+                if arm && !force && !self.pose_fresh {
                     return Outcome::Rejected(
                         "Arm: no pose yet (external positioning or SLAM)".to_owned(),
                     );
@@ -454,5 +458,130 @@ impl Vehicle for PilotVehicle {
     fn measure_pose(&mut self, received: std::time::Duration, pose: PoseNed) {
         let stamp = Instant::from_micros(u64::try_from(received.as_micros()).unwrap_or(u64::MAX));
         PilotVehicle::measure_pose(self, PoseMeasurement { stamp, pose });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::allocation::Mode as Alloc;
+    use crate::pilot::PilotConfig;
+    use crate::vessel::VesselParams;
+    use crate::world::GridGeometry;
+
+    fn vehicle() -> PilotVehicle {
+        let g = GridGeometry::new(100, 100, 0.1, [0.0, 0.0]);
+        let pilot = Pilot::new(PilotConfig::new(
+            g,
+            VesselParams::default(),
+            Alloc::Fixed,
+            vec![],
+        ))
+        .unwrap();
+        PilotVehicle::new(pilot, Plans::default(), PointNed::new(5.0, 5.0), 1.5)
+    }
+
+    fn at(s: f64) -> Instant {
+        Instant::from_secs_f64(s)
+    }
+
+    fn pose(v: &mut PilotVehicle, t: f64, x: f64) {
+        v.measure_pose(PoseMeasurement {
+            stamp: at(t),
+            pose: PoseNed::new(x, 5.0, 0.0),
+        });
+    }
+
+    fn texts(v: &mut PilotVehicle) -> Vec<String> {
+        v.take_events()
+            .into_iter()
+            .filter_map(|e| match e {
+                VehicleEvent::Text { text, .. } => Some(text),
+                VehicleEvent::ItemReached(_) => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn arming_needs_a_fresh_pose_and_disarmed_is_neutral() {
+        let mut v = vehicle();
+        let arm = VehicleCommand::Arm {
+            arm: true,
+            force: false,
+        };
+        assert!(matches!(v.command(arm.clone()), Outcome::Rejected(w) if w.contains("pose")));
+        assert!(!v.state().pose_valid);
+        pose(&mut v, 0.0, 5.0);
+        let c = v.step(at(0.02));
+        assert_eq!(c.thrust_n, [0.0; 3], "disarmed: no thrust");
+        assert!(v.state().pose_valid);
+        assert_eq!(v.command(arm), Outcome::Accepted);
+        // A go-to 2 m north: armed with a fresh pose, the thrusters push.
+        let goto = VehicleCommand::GoTo {
+            point: PointNed::new(7.0, 5.0),
+            heading_rad: f64::NAN,
+        };
+        assert_eq!(v.command(goto), Outcome::Accepted);
+        assert_eq!(v.state().mode, Mode::Guided);
+        let mut pushed = false;
+        for k in 2..40 {
+            let t = f64::from(k) * 0.02;
+            pose(&mut v, t, 5.0);
+            pushed |= v.step(at(t)).thrust_n.iter().any(|f| f.abs() > 1e-3);
+        }
+        assert!(pushed, "armed with a goal: some thrust (> 1 mN)");
+    }
+
+    #[test]
+    fn a_stale_pose_stops_the_thrusters_and_says_so_once() {
+        let mut v = vehicle();
+        pose(&mut v, 0.0, 5.0);
+        v.step(at(0.02));
+        let arm = VehicleCommand::Arm {
+            arm: true,
+            force: false,
+        };
+        assert_eq!(v.command(arm), Outcome::Accepted);
+        let goto = VehicleCommand::GoTo {
+            point: PointNed::new(8.0, 5.0),
+            heading_rad: 0.0,
+        };
+        assert_eq!(v.command(goto), Outcome::Accepted);
+        texts(&mut v);
+        // No pose after t = 0: past 1 s every command is zero thrust.
+        for k in 2..150 {
+            let t = f64::from(k) * 0.02;
+            let c = v.step(at(t));
+            if t > PilotVehicle::POSE_TIMEOUT_S + 0.03 {
+                assert_eq!(c.thrust_n, [0.0; 3], "t = {t} s");
+            }
+        }
+        let lost: Vec<_> = texts(&mut v)
+            .into_iter()
+            .filter(|t| t.starts_with("Pose:"))
+            .collect();
+        assert_eq!(lost.len(), 1, "{lost:?}");
+        assert!(!v.state().pose_valid);
+    }
+
+    #[test]
+    fn refused_modes_say_why() {
+        let mut v = vehicle();
+        for (m, word) in [
+            (Mode::Manual, "manual"),
+            (Mode::Auto, "mission"),
+            (Mode::Dock, "berth"),
+        ] {
+            match v.command(VehicleCommand::SetMode(m)) {
+                Outcome::Denied(w) => assert!(w.contains(word), "{m:?}: {w}"),
+                o => panic!("{m:?}: {o:?}"),
+            }
+        }
+        assert_eq!(v.state().mode, Mode::Hold);
+        assert_eq!(
+            v.command(VehicleCommand::SetMode(Mode::Explore)),
+            Outcome::Accepted
+        );
+        assert_eq!(v.state().mode, Mode::Explore);
     }
 }

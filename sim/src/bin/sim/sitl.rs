@@ -202,8 +202,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     println!("sim sitl: running; Ctrl-C stops the simulator, the daemon and the view");
     let stop = Arc::new(AtomicBool::new(false));
     crate::signals::stop_on_signal(stop.clone())?;
-    let s = sitl.run(&stop)?;
+    let s = sitl.run(&stop);
     drop(children);
+    // The ptys and the temporary state (unless --state-dir was given) go with the run.
+    let _ = std::fs::remove_dir_all(&run_dir);
+    let s = s?;
     eprintln!(
         "sim sitl: {:.1} s simulated, {} commands applied, {} watchdog trips, {} contacts",
         s.sim_s, s.commands_applied, s.watchdog_trips, s.contacts
