@@ -6,6 +6,7 @@
 // SET_GPS_GLOBAL_ORIGIN and SET_MODE are deprecated upstream but still sent by QGC and MAVProxy.
 #![allow(deprecated)]
 
+use super::failsafe::{Action as FsAction, Failsafes, Settings as FsSettings};
 use super::frame::{DecodeStats, Frame, Outbound};
 use super::modes::Mode;
 use super::params::{ParamDef, ParamError, Params};
@@ -95,6 +96,55 @@ pub const PARAMS: &[ParamDef] = &[
         "how far a side dock's quay may be [m]",
     ),
     ParamDef::new(
+        "FS_GCS_ENABLE",
+        1.0,
+        0.0,
+        1.0,
+        "1: act when the ground station's heartbeat is lost",
+    ),
+    ParamDef::new(
+        "FS_GCS_TIMEOUT",
+        5.0,
+        1.0,
+        120.0,
+        "ground station silent this long is lost [s]",
+    ),
+    ParamDef::new(
+        "FS_ACTION",
+        2.0,
+        0.0,
+        2.0,
+        "ground station lost: 0 continue, 1 return, 2 hold",
+    ),
+    ParamDef::new(
+        "BATT_LOW_VOLT",
+        10.5,
+        0.0,
+        30.0,
+        "low battery below this [V] (3S pack, 11.1 V nominal); 0 off",
+    ),
+    ParamDef::new(
+        "BATT_CRT_VOLT",
+        9.9,
+        0.0,
+        30.0,
+        "critical battery below this [V]; 0 off",
+    ),
+    ParamDef::new(
+        "BATT_FS_LOW_ACT",
+        1.0,
+        0.0,
+        2.0,
+        "low battery: 0 warn, 1 return, 2 hold",
+    ),
+    ParamDef::new(
+        "BATT_FS_CRT_ACT",
+        2.0,
+        0.0,
+        2.0,
+        "critical battery: 0 warn, 1 return, 2 hold",
+    ),
+    ParamDef::new(
         "MIS_MAX_ITEMS",
         1000.0,
         1.0,
@@ -152,6 +202,7 @@ pub struct Gcs {
     last_mode: Option<Mode>,
     text_id: u16,
     pub(super) persist: Persist,
+    failsafes: Failsafes,
     /// Counters.
     pub stats: LinkStats,
 }
@@ -180,6 +231,7 @@ impl Gcs {
             last_mode: None,
             text_id: 0,
             persist: Persist::default(),
+            failsafes: Failsafes::default(),
             stats: LinkStats::default(),
         })
     }
@@ -281,6 +333,19 @@ impl Gcs {
         std::mem::take(&mut self.out)
     }
 
+    /// Failsafe settings from the parameters.
+    fn failsafe_settings(&self) -> FsSettings {
+        FsSettings {
+            gcs_enabled: self.param("FS_GCS_ENABLE") >= 0.5,
+            gcs_timeout_s: self.param("FS_GCS_TIMEOUT"),
+            gcs_action: FsAction::from_param(self.param("FS_ACTION")),
+            battery_low_v: self.param("BATT_LOW_VOLT"),
+            battery_critical_v: self.param("BATT_CRT_VOLT"),
+            low_action: FsAction::from_param(self.param("BATT_FS_LOW_ACT")),
+            critical_action: FsAction::from_param(self.param("BATT_FS_CRT_ACT")),
+        }
+    }
+
     /// Validation settings from the parameters. Global items are always placeable: the origin
     /// parameters have a default.
     pub(super) fn validation_config(&self) -> ValidationConfig {
@@ -365,6 +430,9 @@ impl Gcs {
                 } else {
                     self.text(4, "Origin: SET_GPS_GLOBAL_ORIGIN out of range, ignored");
                 }
+            }
+            MavMessage::HEARTBEAT(h) if h.mavtype == MavType::MAV_TYPE_GCS => {
+                self.failsafes.gcs_heartbeat(now);
             }
             MavMessage::SET_MODE(s) if s.target_system == self.system_id() => {
                 match Mode::from_custom_mode(s.custom_mode) {
@@ -456,6 +524,22 @@ impl Gcs {
             }
         }
         let state = ctx.vehicle.state();
+        let settings = self.failsafe_settings();
+        for trip in self.failsafes.check(now, &state, &settings) {
+            self.text(trip.severity, &trip.text);
+            let cmd = match trip.action {
+                Some(FsAction::Hold) => Some(VehicleCommand::SetMode(Mode::Hold)),
+                Some(FsAction::Return) => Some(VehicleCommand::ReturnHome),
+                Some(FsAction::Continue) | None => None,
+            };
+            if let Some(c) = cmd {
+                if let super::vehicle::Outcome::Denied(why)
+                | super::vehicle::Outcome::Rejected(why) = ctx.vehicle.command(c)
+                {
+                    self.text(2, &format!("Failsafe: action refused: {why}"));
+                }
+            }
+        }
         for msg_id in self.streams.due(now) {
             self.stream(msg_id, &state, now, ctx);
         }

@@ -31,6 +31,7 @@
 //! ```
 
 mod core;
+pub mod failsafe;
 pub mod frame;
 mod mission_link;
 pub mod modes;

@@ -357,6 +357,7 @@ async fn serve(
         _threads.push(links::spawn_lidar(path, LidarMount::default(), lidar_tx));
     }
     let mut snapshot: OccupancyMap = vehicle.pilot().navigation().map().clone();
+    let mut overruns = Overruns::default();
     let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
     let mut control = tokio::time::interval(CONTROL_PERIOD);
     control.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
@@ -405,7 +406,9 @@ async fn serve(
                 io.vessel.hull_radius_m,
             );
             vehicle.set_origin(gcs.origin().geo);
+            let began = std::time::Instant::now();
             let cmd = vehicle.step(now_i);
+            overruns.record(began.elapsed(), now, &mut vehicle);
             if let Some(tx) = &commands {
                 let _ = tx.send((cmd, vehicle.armed()));
             }
@@ -483,6 +486,43 @@ async fn serve(
     Ok(())
 }
 
+/// Control cycles that took longer than the period: counted, and reported at most every 10 s.
+#[derive(Debug, Default)]
+struct Overruns {
+    total: u64,
+    since_report: u64,
+    worst: Duration,
+    last_report: Option<Duration>,
+}
+
+impl Overruns {
+    fn record(&mut self, took: Duration, now: Duration, vehicle: &mut PilotVehicle) {
+        if took > CONTROL_PERIOD {
+            self.total += 1;
+            self.since_report += 1;
+            self.worst = self.worst.max(took);
+        }
+        let due = self
+            .last_report
+            .is_none_or(|t| now.saturating_sub(t) >= Duration::from_secs(10));
+        if self.since_report > 0 && due {
+            vehicle.note(
+                4,
+                &format!(
+                    "Control: {} cycles over {} ms (worst {:.0} ms, {} in all); those commands went out late",
+                    self.since_report,
+                    CONTROL_PERIOD.as_millis(),
+                    self.worst.as_secs_f64() * 1e3,
+                    self.total
+                ),
+            );
+            self.since_report = 0;
+            self.worst = Duration::ZERO;
+            self.last_report = Some(now);
+        }
+    }
+}
+
 /// Hands what the link threads reported since the last cycle to the vehicle.
 fn drain_links(
     vehicle: &mut PilotVehicle,
@@ -499,7 +539,18 @@ fn drain_links(
                 mount: UltrasonicMount::on_hull(d.position, hull_radius_m),
                 distance_m: d.distance_m,
             }),
-            FromBoat::Link { healthy, text } => vehicle.note(if healthy { 6 } else { 4 }, &text),
+            FromBoat::Link { healthy, text } => {
+                vehicle.note(if healthy { 6 } else { 4 }, &text);
+                // Failsafe: without the boat link nothing we command arrives; stop asking
+                // for motion, so the boat does not lurch when the link returns.
+                if !healthy && vehicle.armed() {
+                    use autopilot::gcs::{Mode, Vehicle as _, VehicleCommand};
+                    if vehicle.state().mode != Mode::Hold {
+                        let _ = vehicle.command(VehicleCommand::SetMode(Mode::Hold));
+                        vehicle.note(2, "Failsafe: boat link lost; holding");
+                    }
+                }
+            }
         }
     }
     while let Ok(m) = lidar.try_recv() {
