@@ -51,6 +51,9 @@ pub struct SitlConfig {
     pub pose_rate_hz: f64,
     /// Stop after this many simulated seconds (0: until stopped).
     pub duration_s: f64,
+    /// Simulated seconds per wall-clock second (1 = real time); the daemon must be started
+    /// with the same `--speedup`.
+    pub speedup: f64,
 }
 
 /// Why SITL could not start or stopped.
@@ -215,6 +218,11 @@ impl Sitl {
         let mut emulator = Emulator::new(lidar_cfg.sample_rate_hz);
         let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed ^ 0x11DA);
         let wall0 = std::time::Instant::now();
+        let speedup = if self.cfg.speedup.is_finite() && self.cfg.speedup > 0.0 {
+            self.cfg.speedup
+        } else {
+            1.0
+        };
         let mut buf = [0u8; 2048];
         let mut out = Vec::new();
         let pose_period = 1.0 / self.cfg.pose_rate_hz.clamp(0.1, 1000.0);
@@ -262,8 +270,8 @@ impl Sitl {
                 }
             }
 
-            // Real time: sleep until the wall clock catches up with the simulation.
-            let ahead = Duration::from_secs_f64(self.fil.time().as_secs_f64())
+            // Paced by the wall clock (× speedup): sleep until it catches up with the simulation.
+            let ahead = Duration::from_secs_f64(self.fil.time().as_secs_f64() / speedup)
                 .saturating_sub(wall0.elapsed());
             std::thread::sleep(ahead);
         }

@@ -35,6 +35,8 @@ pub struct Options {
     pub lidar: Option<String>,
     /// `--mode` (allocation mode; default fixed).
     pub mode: Option<String>,
+    /// `--speedup` (SITL faster than real time; default 1).
+    pub speedup: Option<f64>,
 }
 
 impl Daemon {
@@ -47,6 +49,7 @@ impl Daemon {
             boat: opts.boat.clone(),
             lidar: opts.lidar.clone(),
             mode: opts.mode.clone().unwrap_or_else(|| "fixed".to_owned()),
+            speedup: opts.speedup.unwrap_or(1.0),
             tlog: opts.tlog.clone(),
             state_dir: Some(opts.state_dir.clone()),
             map: opts.map.clone(),

@@ -1,7 +1,8 @@
 //! End-to-end SITL: the simulator (firmware in the loop, emulated RPLidar on a pty, ground-truth
 //! ODOMETRY) and the daemon (in-process, its real shell) over the real links, driven by the test
 //! ground station as QGroundControl would: arm, send a guided dock, see "Dock: complete".
-//! Real time: the dock takes about a minute.
+//! Real time: the dock takes about a minute (`SAUCER_SITL_SPEEDUP=K` runs simulator and daemon
+//! K times faster, to try `--speedup` by hand; CI runs real time).
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use autopilot::frames::wrap_pi;
@@ -36,6 +37,10 @@ struct Rig {
 impl Rig {
     fn start(name: &str, map: &str, start: autopilot::frames::PoseNed) -> Rig {
         let dir = temp_dir(name);
+        let speedup = std::env::var("SAUCER_SITL_SPEEDUP")
+            .ok()
+            .and_then(|s| s.parse::<f64>().ok())
+            .unwrap_or(1.0);
         let (world, _) = World::bundled(map).unwrap();
         let boat = free_port();
         let pose = free_port();
@@ -49,6 +54,7 @@ impl Rig {
             pose_to: Some(pose),
             pose_rate_hz: 20.0,
             duration_s: 0.0,
+            speedup,
         };
         let stop = Arc::new(AtomicBool::new(false));
         let s = stop.clone();
@@ -70,6 +76,7 @@ impl Rig {
             map: Some(map.to_owned()),
             boat: Some(format!("udpout:{boat}")),
             lidar: Some(lidar.to_str().unwrap().to_owned()),
+            speedup: Some(speedup),
             ..Options::default()
         });
         Rig {

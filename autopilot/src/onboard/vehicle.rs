@@ -49,6 +49,8 @@ pub struct PilotVehicle {
     last_command: ThrusterCommand,
     telemetry: Option<Telemetry>,
     events: Vec<VehicleEvent>,
+    /// Pilot seconds per second of the GCS link's clock (SITL `--speedup`; 1 on a boat).
+    clock_scale: f64,
 }
 
 impl PilotVehicle {
@@ -83,6 +85,16 @@ impl PilotVehicle {
             last_command: ThrusterCommand::default(),
             telemetry: None,
             events: Vec::new(),
+            clock_scale: 1.0,
+        }
+    }
+
+    /// Runs the pilot's clock `scale` times faster than the GCS link's (SITL faster than real
+    /// time: poses received at link time t are stamped t × scale). Non-positive or non-finite
+    /// values are ignored.
+    pub fn set_clock_scale(&mut self, scale: f64) {
+        if scale.is_finite() && scale > 0.0 {
+            self.clock_scale = scale;
         }
     }
 
@@ -456,7 +468,7 @@ impl Vehicle for PilotVehicle {
     }
 
     fn measure_pose(&mut self, received: std::time::Duration, pose: PoseNed) {
-        let stamp = Instant::from_micros(u64::try_from(received.as_micros()).unwrap_or(u64::MAX));
+        let stamp = Instant::from_secs_f64(received.as_secs_f64() * self.clock_scale);
         PilotVehicle::measure_pose(self, PoseMeasurement { stamp, pose });
     }
 }

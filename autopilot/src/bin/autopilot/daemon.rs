@@ -45,6 +45,10 @@ pub struct Args {
     /// Thrust allocation mode: fixed, 1, 2, 3 or 4 (thesis chapter 4).
     #[arg(long, default_value = "fixed")]
     pub mode: String,
+    /// SITL only: the simulator runs K times faster than real time; the control clock (and the
+    /// 50 Hz cycle) follow it, the ground-station link stays on the wall clock.
+    #[arg(long, value_name = "K", default_value_t = 1.0)]
+    pub speedup: f64,
     /// Record every GCS-link frame, in and out, to this .tlog file.
     #[arg(long)]
     pub tlog: Option<PathBuf>,
@@ -186,6 +190,9 @@ pub fn start(args: Args, stop: Arc<Notify>) -> anyhow::Result<ExitCode> {
         .mode
         .parse()
         .with_context(|| format!("--mode {:?}", args.mode))?;
+    if !(args.speedup.is_finite() && (0.1..=50.0).contains(&args.speedup)) {
+        bail!("--speedup {}: must be between 0.1 and 50", args.speedup);
+    }
     let boat = args
         .boat
         .as_deref()
@@ -237,10 +244,13 @@ pub fn start(args: Args, stop: Arc<Notify>) -> anyhow::Result<ExitCode> {
         mission::PointNed::new(start.x_m, start.y_m),
         thrust_max_n,
     );
+    let mut vehicle = vehicle;
+    vehicle.set_clock_scale(args.speedup);
     let io = Io {
         boat,
         lidar: args.lidar.clone(),
         vessel,
+        speedup: args.speedup,
     };
     let tlog_file = match &args.tlog {
         Some(p) => {
@@ -271,6 +281,7 @@ struct Io {
     boat: Option<BoatEndpoint>,
     lidar: Option<String>,
     vessel: VesselParams,
+    speedup: f64,
 }
 
 /// The control cycle period (50 Hz, thesis sec. 3.3).
@@ -357,9 +368,12 @@ async fn serve(
         _threads.push(links::spawn_lidar(path, LidarMount::default(), lidar_tx));
     }
     let mut snapshot: OccupancyMap = vehicle.pilot().navigation().map().clone();
-    let mut overruns = Overruns::default();
+    let mut overruns = Overruns {
+        period: CONTROL_PERIOD.div_f64(io.speedup),
+        ..Overruns::default()
+    };
     let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
-    let mut control = tokio::time::interval(CONTROL_PERIOD);
+    let mut control = tokio::time::interval(CONTROL_PERIOD.div_f64(io.speedup));
     control.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     let mut seq: u8 = 0;
     let mut send_errors: u64 = 0;
@@ -395,9 +409,7 @@ async fn serve(
         }
         let now = t0.elapsed();
         if cycle {
-            let now_i = autopilot::time::Instant::from_micros(
-                u64::try_from(now.as_micros()).unwrap_or(u64::MAX),
-            );
+            let now_i = autopilot::time::Instant::from_secs_f64(now.as_secs_f64() * io.speedup);
             drain_links(
                 &mut vehicle,
                 &boat_rx,
@@ -489,6 +501,8 @@ async fn serve(
 /// Control cycles that took longer than the period: counted, and reported at most every 10 s.
 #[derive(Debug, Default)]
 struct Overruns {
+    /// The cycle's wall-clock period (20 ms, shorter under `--speedup`).
+    period: Duration,
     total: u64,
     since_report: u64,
     worst: Duration,
@@ -497,7 +511,7 @@ struct Overruns {
 
 impl Overruns {
     fn record(&mut self, took: Duration, now: Duration, vehicle: &mut PilotVehicle) {
-        if took > CONTROL_PERIOD {
+        if took > self.period {
             self.total += 1;
             self.since_report += 1;
             self.worst = self.worst.max(took);
@@ -511,7 +525,7 @@ impl Overruns {
                 &format!(
                     "Control: {} cycles over {} ms (worst {:.0} ms, {} in all); those commands went out late",
                     self.since_report,
-                    CONTROL_PERIOD.as_millis(),
+                    self.period.as_millis(),
                     self.worst.as_secs_f64() * 1e3,
                     self.total
                 ),

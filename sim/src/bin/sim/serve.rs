@@ -65,6 +65,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         pose_to: args.pose_to,
         pose_rate_hz: 20.0,
         duration_s: args.duration_s,
+        speedup: 1.0,
     })?;
     for e in &sitl.endpoints {
         println!("{e}");

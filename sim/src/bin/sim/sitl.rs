@@ -47,6 +47,10 @@ pub struct Args {
     /// Stop after this many seconds (0: until Ctrl-C).
     #[arg(long, default_value_t = 0.0)]
     duration_s: f64,
+    /// Run K times faster than real time (the daemon's control clock follows; as fast as the
+    /// CPU allows, so the pilot's planning time counts K times more).
+    #[arg(long, value_name = "K", default_value_t = 1.0)]
+    speedup: f64,
 }
 
 fn free_udp_port() -> anyhow::Result<u16> {
@@ -120,6 +124,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !(args.duration_s.is_finite() && args.duration_s >= 0.0) {
         bail!("--duration-s {}: must be zero or positive", args.duration_s);
     }
+    if !(args.speedup.is_finite() && (0.1..=50.0).contains(&args.speedup)) {
+        bail!("--speedup {}: must be between 0.1 and 50", args.speedup);
+    }
     let _: autopilot::allocation::Mode = args
         .mode
         .parse()
@@ -148,6 +155,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         pose_to: Some(pose_addr),
         pose_rate_hz: 20.0,
         duration_s: args.duration_s,
+        speedup: args.speedup,
     })?;
     for e in &sitl.endpoints {
         println!("sim sitl: {e}");
@@ -163,7 +171,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .arg(&lidar_pty)
         .arg("--state-dir")
         .arg(&state_dir)
-        .args(["--gcs", &format!("udpin:{pose_addr}")]);
+        .args(["--gcs", &format!("udpin:{pose_addr}")])
+        .args(["--speedup", &args.speedup.to_string()]);
     let gcs = if args.gcs.is_empty() {
         vec!["udpout:127.0.0.1:14550".to_owned()]
     } else {
