@@ -226,6 +226,24 @@ fn bad_flags_and_files_give_one_line_and_exit_2() {
     for f in [bad_text, bad_png, bad_ext] {
         std::fs::remove_file(f).ok();
     }
+    // `sim sitl` refuses bad flags before it starts anything.
+    assert_one_line_error(&["sitl", "--mode", "7"], "unknown allocation mode");
+    assert_one_line_error(&["sitl", "--speedup", "0"], "--speedup");
+    assert_one_line_error(
+        &["sitl", "--autopilot", "/nonexistent/autopilot"],
+        "no such file",
+    );
+    assert_one_line_error(
+        &[
+            "sitl",
+            "--map",
+            "atlantis",
+            "--autopilot",
+            env!("CARGO_BIN_EXE_sim"),
+        ],
+        "atlantis",
+    );
+    assert_one_line_error(&["serve", "--duration-s=-1"], "--duration-s");
 }
 
 #[test]

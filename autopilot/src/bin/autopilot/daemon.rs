@@ -86,16 +86,17 @@ fn parse_endpoint(s: &str) -> anyhow::Result<Endpoint> {
     let (kind, addr) = s.split_once(':').with_context(|| {
         format!("--gcs {s:?}: expected udpout:HOST:PORT, udpin:ADDR:PORT or tcpin:ADDR:PORT")
     })?;
+    let make = match kind {
+        "udpout" => Endpoint::UdpOut,
+        "udpin" => Endpoint::UdpIn,
+        "tcpin" => Endpoint::TcpIn,
+        _ => bail!("--gcs {s:?}: unknown kind {kind:?} (udpout, udpin, tcpin)"),
+    };
     let addr: SocketAddr = std::net::ToSocketAddrs::to_socket_addrs(addr)
         .ok()
         .and_then(|mut a| a.next())
         .with_context(|| format!("--gcs {s:?}: {addr:?} is not HOST:PORT"))?;
-    Ok(match kind {
-        "udpout" => Endpoint::UdpOut(addr),
-        "udpin" => Endpoint::UdpIn(addr),
-        "tcpin" => Endpoint::TcpIn(addr),
-        _ => bail!("--gcs {s:?}: unknown kind {kind:?} (udpout, udpin, tcpin)"),
-    })
+    Ok(make(addr))
 }
 
 /// Bytes from a transport.
