@@ -16,6 +16,7 @@ pub mod gcs;
 pub mod guidance;
 pub mod lidar;
 pub mod map;
+pub mod observer;
 pub mod onboard;
 pub mod pilot;
 pub mod plan;

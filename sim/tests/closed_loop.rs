@@ -88,7 +88,7 @@ fn fixed_and_modes_1_2_settle_at_a_pose_two_metres_away() {
 fn mode_3_settles_with_plain_pd_within_stated_limits() {
     // Mode 3 cannot sway or turn on the spot without surge, yet PD alone gets there by
     // combining surge with the bow thruster. Stated limits: 5 cm and 2° after 90 s, overshoot
-    // ≤ 0.6 m (measured 0.46 m), no contact. Mode 4 does not settle with plain PD (measured
+    // ≤ 0.6 m (measured 0.24 m; 0.46 m before the PD scaled τ as a whole), no contact. Mode 4 does not settle with plain PD (measured
     // 7.8 m off after 90 s): it needs the heading-aware manoeuvre of the sequencer.
     let r = run(Mode::Mode3, 90.0);
     eprintln!(

@@ -2,10 +2,14 @@
 //!
 //! The position error is taken in the NED frame and rotated into the body frame; the heading
 //! error is wrapped to (−π, π] so the boat turns the short way (the thesis does not say; a
-//! 350° "error" would spin it round). The output is saturation-aware: the surge/sway part is
-//! scaled uniformly (keeping its direction) and the yaw moment clamped to what the thrusters can
-//! produce, so a large error does not ask the allocator for a τ far outside its reach. The
-//! allocator then reports the τ it really achieved. Pure: no clock, no state.
+//! 350° "error" would spin it round). The output is saturation-aware: τ is scaled by one factor
+//! until |X|, |Y| and |N| are within what the thrusters can produce, so a large error does not
+//! ask the allocator for a τ far outside its reach and τ keeps its direction — the balance the
+//! gains set between turning and translating. (Clamping N on its own would not: with a large
+//! heading error the boat would translate at full share while turning at the clamp, and reach
+//! a berth's staging pose before its heading; measured on the demo, that cost ~200 s and a
+//! worse final heading.) The allocator then reports the τ it really achieved. Pure: no clock,
+//! no state.
 //!
 //! ```
 //! use autopilot::control::{Gains, Pd};
@@ -26,9 +30,9 @@ pub struct Gains {
     pub kp: [f64; 3],
     /// K_d diagonal for u, v [N·s/m] and r [N·m·s/rad] (thesis eq. 5.5: 4 I).
     pub kd: [f64; 3],
-    /// Largest |X| and |Y| asked for [N]; the surge/sway part is scaled to fit.
+    /// Largest |X| and |Y| asked for [N]; τ is scaled to fit.
     pub max_force_n: f64,
-    /// Largest |N| asked for [N·m].
+    /// Largest |N| asked for [N·m]; τ is scaled to fit.
     pub max_moment_nm: f64,
 }
 
@@ -88,20 +92,20 @@ impl Pd {
     }
 }
 
-/// Scales (X, Y) uniformly into |X|, |Y| ≤ `max_force_n` and clamps |N| ≤ `max_moment_nm`.
+/// Scales τ by one factor s ∈ (0, 1] so that |X|, |Y| ≤ `max_force_n` and |N| ≤
+/// `max_moment_nm` (direction kept).
 #[must_use]
 pub fn saturate(tau: ForceBody, max_force_n: f64, max_moment_nm: f64) -> ForceBody {
-    let peak = tau.x_n.abs().max(tau.y_n.abs());
-    let s = if peak > max_force_n && peak > 0.0 {
-        max_force_n / peak
-    } else {
-        1.0
+    let fit = |value: f64, limit: f64| {
+        if value > limit && value > 0.0 {
+            limit / value
+        } else {
+            1.0
+        }
     };
-    ForceBody::new(
-        tau.x_n * s,
-        tau.y_n * s,
-        tau.n_nm.clamp(-max_moment_nm, max_moment_nm),
-    )
+    let s =
+        fit(tau.x_n.abs().max(tau.y_n.abs()), max_force_n).min(fit(tau.n_nm.abs(), max_moment_nm));
+    ForceBody::new(tau.x_n * s, tau.y_n * s, tau.n_nm * s)
 }
 
 #[cfg(test)]
@@ -160,10 +164,23 @@ mod tests {
             VelocityBody::default(),
         );
         let g = Gains::default();
+        // Unsaturated τ = (45, 15, 4.5): the force limit binds (3 / 45 < 0.6 / 4.5) and one
+        // factor scales all three: X at its limit, X : Y : N = 45 : 15 : 4.5 (1e-12).
         assert!((far.x_n - g.max_force_n).abs() < 1e-12);
-        // Direction kept: Y/X = 10/30 within 1e-12.
         assert!((far.y_n / far.x_n - 1.0 / 3.0).abs() < 1e-12);
-        assert!((far.n_nm - g.max_moment_nm).abs() < 1e-12);
+        assert!((far.n_nm / far.x_n - 0.1).abs() < 1e-12);
+        // A large heading error: τ = (1.5, 0, 3) scaled by 0.6 / 3 to (0.3, 0, 0.6), so the
+        // boat turns and moves in the proportion the gains ask for (1e-12).
+        let turn = pd.tau(
+            PoseNed::new(1.0, 0.0, 2.0),
+            PoseNed::default(),
+            VelocityBody::default(),
+        );
+        assert!((turn.n_nm - g.max_moment_nm).abs() < 1e-12, "{turn:?}");
+        assert!(
+            (turn.x_n - 0.3).abs() < 1e-12 && turn.y_n.abs() < 1e-12,
+            "{turn:?}"
+        );
         let nan = pd.tau(
             PoseNed::new(f64::NAN, 0.0, 0.0),
             PoseNed::default(),

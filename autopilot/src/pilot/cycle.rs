@@ -1,14 +1,15 @@
 //! [`Pilot`]: one control cycle of the autopilot.
 
 use super::io::{Activity, Event, Inputs, Outputs, Telemetry};
-use super::motion::{pd, Estimator, Gains};
 use super::navigation::{Navigation, ReplanPolicy};
 use super::sequence::{DockParams, Sequencer};
 use super::task::Task;
 use crate::actuation::ThrusterCommand;
 use crate::allocation::{self, Allocator, Mode, Outcome, Previous};
+use crate::control::{Gains, Pd};
 use crate::frames::{ForceBody, PoseNed, VelocityBody};
 use crate::map::{CostParams, MapParams};
+use crate::observer::{Observer, ObserverError, ObserverParams, UpdateOutcome};
 use crate::plan::PlannerParams;
 use crate::time::Instant;
 use crate::vessel::VesselParams;
@@ -35,8 +36,10 @@ pub struct PilotConfig {
     pub replan: ReplanPolicy,
     /// Allocation parameters (layout and limits are taken from `vessel` by [`PilotConfig::new`]).
     pub allocation: allocation::Config,
-    /// PD gains (eq. 5.5).
+    /// PD gains (eq. 5.5: K_p = 1.5 I, K_d = 4 I) and output limits.
     pub gains: Gains,
+    /// Observer noise model, gate and latency history.
+    pub observer: ObserverParams,
     /// Docking and path-following parameters.
     pub dock: DockParams,
 }
@@ -65,6 +68,7 @@ impl PilotConfig {
             replan: ReplanPolicy::default(),
             allocation: alloc,
             gains: Gains::default(),
+            observer: ObserverParams::default(),
             dock: DockParams::default(),
         }
     }
@@ -80,6 +84,9 @@ pub enum PilotError {
     /// The allocator could not be set up.
     #[error("allocation: {0}")]
     Allocation(#[from] allocation::Error),
+    /// The observer could not be set up.
+    #[error("observer: {0}")]
+    Observer(#[from] ObserverError),
 }
 
 /// The autopilot core: call [`Pilot::step`] once per control cycle.
@@ -87,8 +94,11 @@ pub struct Pilot {
     nav: Navigation,
     allocator: Box<dyn Allocator>,
     sequencer: Sequencer,
-    estimator: Estimator,
-    gains: Gains,
+    observer: Observer,
+    pd: Pd,
+    vessel: VesselParams,
+    /// τ of the applied thrust reported last cycle (start of the interval being predicted).
+    last_applied: Option<ForceBody>,
     last_step: Option<Instant>,
     last_command: ThrusterCommand,
     fallbacks: u64,
@@ -106,8 +116,10 @@ impl Pilot {
             nav,
             allocator,
             sequencer: Sequencer::new(cfg.tasks, cfg.dock),
-            estimator: Estimator::default(),
-            gains: cfg.gains,
+            observer: Observer::new(cfg.vessel, cfg.observer)?,
+            pd: Pd::new(cfg.gains),
+            vessel: cfg.vessel,
+            last_applied: None,
             last_step: None,
             last_command: ThrusterCommand::default(),
             fallbacks: 0,
@@ -126,17 +138,21 @@ impl Pilot {
         self.sequencer.replace_tasks(tasks);
     }
 
+    /// The observer (its estimate and counters of rejected inputs).
+    #[must_use]
+    pub fn observer(&self) -> &Observer {
+        &self.observer
+    }
+
     /// One control cycle at time `now`.
     pub fn step(&mut self, now: Instant, inputs: &Inputs<'_>) -> Outputs {
         let mut events = Vec::new();
-        if let Some(m) = inputs.pose {
-            self.estimator.update(m.stamp, m.pose);
-        }
+        self.observe(now, inputs, &mut events);
         let dt_s = self
             .last_step
             .map_or(0.0, |t| now.saturating_since(t).as_secs_f64());
         self.last_step = Some(now);
-        let Some(pose) = self.estimator.pose(now) else {
+        let Some(estimate) = self.observer.estimate() else {
             self.last_command = ThrusterCommand::default();
             return self.outputs(
                 Activity::WaitingForPose,
@@ -147,14 +163,14 @@ impl Pilot {
                 events,
             );
         };
-        let velocity = self.estimator.velocity();
+        let (pose, velocity) = (estimate.pose, estimate.velocity);
         // Map update → cost map (rebuilt on change) → sequencer (plans on demand) → PD → allocation.
         self.nav.sense(pose, inputs.scan, inputs.ranges);
         self.nav.refresh_cost(now);
         let demand = self
             .sequencer
             .step(now, pose, velocity, &mut self.nav, &mut events);
-        let tau = pd(demand.setpoint, pose, velocity, &self.gains);
+        let tau = self.pd.tau(demand.setpoint, pose, velocity);
         // Rate limits act on the command sent last cycle, not on the thrusters' lagged state
         // (`inputs.applied`, which is for the observer): limiting against the lagged state
         // would slow every change by the motor's time constant and stall below its minimum
@@ -180,6 +196,34 @@ impl Pilot {
         );
         out.telemetry.item = self.sequencer.item();
         out
+    }
+
+    /// Observer: predicts to `now` with the applied thrust, then fuses the pose measurement.
+    /// The applied thrust reported now ends the interval since the last cycle; the interval
+    /// is predicted with the mean of the τ at its two ends (the thrusters move between them).
+    /// Rejections are counted by the observer; a re-initialisation is reported as a warning.
+    fn observe(&mut self, now: Instant, inputs: &Inputs<'_>, events: &mut Vec<Event>) {
+        let applied = self.vessel.layout.force_of(&inputs.applied);
+        let tau = match self.last_applied {
+            Some(a) if a.is_finite() => ForceBody::new(
+                0.5 * (a.x_n + applied.x_n),
+                0.5 * (a.y_n + applied.y_n),
+                0.5 * (a.n_nm + applied.n_nm),
+            ),
+            _ => applied,
+        };
+        self.last_applied = Some(applied);
+        // A non-finite τ is counted and replaced by the previous one inside the observer.
+        let _ = self.observer.predict(now, tau);
+        if let Some(m) = inputs.pose {
+            // Rejections leave the estimate unchanged and are counted in `observer()`.
+            if let Ok(UpdateOutcome::Reset { .. }) = self.observer.update(m) {
+                events.push(Event::Warning {
+                    message: "observer re-initialised after consecutive rejected pose measurements"
+                        .into(),
+                });
+            }
+        }
     }
 
     fn outputs(

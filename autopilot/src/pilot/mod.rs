@@ -3,15 +3,16 @@
 //! time, and returns the thruster command, the events and a telemetry snapshot.
 //!
 //! It composes the other cores, in this order each cycle:
-//! map update ([`crate::map`]) → cost map → planner ([`crate::plan`], replanned on map change
-//! and at ≥ 2 Hz, see [`navigation`]) → sequencer → guidance → control → allocation
-//! ([`crate::allocation`]). It decides nothing those cores decide; what is its own is the order,
+//! observer ([`crate::observer`]: predict with the applied thrust, fuse the pose measurement)
+//! → map update ([`crate::map`]) → cost map → planner ([`crate::plan`], replanned on map
+//! change and at ≥ 2 Hz, see [`navigation`]) → sequencer (setpoint on the path,
+//! [`crate::plan::setpoint`], LOS heading, [`crate::guidance`]) → control ([`crate::control`])
+//! → allocation ([`crate::allocation`]). It decides nothing those cores decide; what is its own is the order,
 //! the rates and the bookkeeping of the mission ([`Task`]s).
 
 mod cycle;
 mod explore;
 pub mod io;
-pub mod motion;
 pub mod navigation;
 pub mod sequence;
 mod task;

@@ -11,10 +11,11 @@
 
 use super::explore::Frontiers;
 use super::io::{Activity, Event};
-use super::motion::{lookahead, los_heading};
 use super::navigation::Navigation;
 use super::task::{DockAttitude, Task};
 use crate::frames::{wrap_pi, PoseNed, VelocityBody};
+use crate::guidance::los_heading;
+use crate::plan::setpoint::setpoint;
 use crate::plan::PointNed;
 use crate::sensors::UltrasonicPosition;
 use crate::time::Instant;
@@ -460,11 +461,15 @@ impl Sequencer {
         match nav.path_to(now, pose, goal) {
             Ok(path) => {
                 self.no_path_since = None;
-                let target = lookahead(&path.points, pose, p.lookahead_m).unwrap_or(goal);
-                let d_goal = goal.distance_m(PointNed::new(pose.x_m, pose.y_m));
-                let d_target = target.distance_m(PointNed::new(pose.x_m, pose.y_m));
+                let here = PointNed::new(pose.x_m, pose.y_m);
+                // The whole path each cycle (segment 0): it is replanned at ≥ 2 Hz, so a
+                // segment index would not outlive it.
+                let target =
+                    setpoint(&path.points, here, p.lookahead_m, 0).map_or(goal, |s| s.point);
+                let d_goal = goal.distance_m(here);
+                let d_target = target.distance_m(here);
                 let los = if d_target > 0.2 {
-                    los_heading(pose, target)
+                    los_heading(pose, target.x_m, target.y_m).unwrap_or(pose.psi_rad)
                 } else {
                     pose.psi_rad
                 };
