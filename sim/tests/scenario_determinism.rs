@@ -19,7 +19,7 @@ heading_deg = 90
 
 #[test]
 fn same_seed_gives_the_same_report() {
-    let s = Scenario::parse(OPEN_DOCK, Path::new("."), None).unwrap();
+    let s = Scenario::parse(OPEN_DOCK, Path::new(".")).unwrap();
     let a = runner::run(&s, &mut |_| {}).unwrap().report;
     let b = runner::run(&s, &mut |_| {}).unwrap().report;
     assert_eq!(a.deterministic_json(), b.deterministic_json());

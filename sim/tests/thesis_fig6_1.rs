@@ -16,7 +16,6 @@ fn only_the_proximity_layer_sees_the_low_boats() {
          [[items]]\nkind = \"waypoint\"\nposition = [10.5, 11.2]\n\
          [[items]]\nkind = \"waypoint\"\nposition = [11.0, 13.0]\n",
         Path::new("."),
-        None,
     )
     .unwrap();
     let out = runner::run(&s, &mut |_| {}).unwrap();

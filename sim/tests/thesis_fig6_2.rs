@@ -13,7 +13,6 @@ fn heading_setpoint_turns_to_ninety_degrees_near_the_berth_and_the_boat_settles(
         "map = \"open\"\nstart = [10.0, 10.0, 0.0]\nseed = 2\ntime_limit_s = 150\n\
          [[items]]\nkind = \"dock\"\nposition = [13.0, 11.0]\nheading_deg = 90\n",
         Path::new("."),
-        None,
     )
     .unwrap();
     let out = runner::run(&s, &mut |_| {}).unwrap();

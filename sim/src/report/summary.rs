@@ -104,6 +104,10 @@ pub struct Report {
     /// Per-run counters of things that went wrong but did not stop the run (allocation
     /// fallbacks, planner failures, …), name → count.
     pub counters: std::collections::BTreeMap<String, u64>,
+    /// What the scenario's mission file asks that the run could not carry out (a speed change,
+    /// a dock without heading or side, an unused geofence, …), in words; empty when all was done.
+    #[serde(default)]
+    pub notes: Vec<String>,
 }
 
 impl Report {
@@ -163,6 +167,7 @@ mod tests {
             wall_time_s: 0.3,
             events: vec![],
             counters: Default::default(),
+            notes: vec!["speed change at item 2 not supported".into()],
         };
         let v = serde_json::to_value(&r).unwrap();
         for k in [
@@ -174,6 +179,7 @@ mod tests {
             "path_length_m",
             "explored_fraction",
             "cycle_cpu_us",
+            "notes",
         ] {
             assert!(v.get(k).is_some(), "missing {k}");
         }

@@ -227,7 +227,6 @@ mod tests {
         let s = Scenario::parse(
             "map = \"harbour\"\nexplore_first = true",
             std::path::Path::new("."),
-            None,
         )
         .unwrap();
         let site = load_site(&s).unwrap();

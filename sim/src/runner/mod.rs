@@ -9,11 +9,12 @@
 //! the figures ([`RunOutput::write`]).
 
 pub mod bench;
+pub mod file_mission;
 pub mod metrics;
 pub mod sensors;
 pub mod setup;
 
-pub use setup::{load_site, tasks, SetupError, Site};
+pub use setup::{load_site, tasks, SetupError, Site, TaskList};
 
 use crate::report::{
     self, BerthMark, CellClass, CycleCpu, DockResult, MapFigure, Outcome, Report, Sample, Trace,
@@ -134,10 +135,10 @@ struct DockSlot {
 pub fn run(s: &Scenario, progress: &mut dyn FnMut(&Progress<'_>)) -> Result<RunOutput, SetupError> {
     let wall = std::time::Instant::now();
     let site = load_site(s)?;
-    let tasks = tasks(s, &site.info)?;
     let start = s.start.unwrap_or(site.info.start);
     let vessel = VesselParams::default();
     let hull_radius_m = vessel.hull_radius_m;
+    let TaskList { tasks, notes } = tasks(s, &site, hull_radius_m)?;
     let mut boat = Boat::new(site.world.clone(), vessel, start)?;
     let mut sensors = sensors::Sensors::new(&s.noise, s.seed, hull_radius_m, s.pose_rate_hz);
     let geometry = *site.world.grid().geometry();
@@ -356,6 +357,7 @@ pub fn run(s: &Scenario, progress: &mut dyn FnMut(&Progress<'_>)) -> Result<RunO
         wall_time_s: wall.elapsed().as_secs_f64(),
         events: events_log,
         counters,
+        notes,
     };
     Ok(RunOutput {
         report,

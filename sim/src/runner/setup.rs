@@ -1,6 +1,7 @@
 //! From a [`Scenario`] to what a run needs: the world, the start pose, the berths and the
 //! pilot's task list.
 
+use super::file_mission::{file_tasks, FileTasks};
 use crate::scenario::{Attitude, Item, MapSource, Place, Scenario};
 use crate::World;
 use autopilot::frames::PoseNed;
@@ -29,6 +30,14 @@ pub enum SetupError {
     /// The simulated boat could not be placed.
     #[error("scenario field `start`: {0}")]
     Start(#[from] crate::BoatError),
+    /// The mission file holds an item the daemon would refuse on upload.
+    #[error("scenario field `mission`: {file}: {reason}")]
+    Mission {
+        /// The mission file.
+        file: String,
+        /// Which item and why.
+        reason: String,
+    },
     /// The pilot refused its configuration.
     #[error("autopilot: {0}")]
     Pilot(String),
@@ -103,15 +112,39 @@ pub fn load_site(s: &Scenario) -> Result<Site, SetupError> {
     }
 }
 
-/// The scenario's items as pilot tasks (named berths resolved), explore first if asked.
+/// The scenario's pilot tasks, explore first if asked, and what of its mission could not be
+/// carried out (notes, for the run output and `report.json`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TaskList {
+    /// The tasks, in order.
+    pub tasks: Vec<Task>,
+    /// What the mission asks that the pilot cannot do, in words (empty for inline items).
+    pub notes: Vec<String>,
+}
+
+/// The scenario's mission as pilot tasks: inline items with named berths resolved, or a
+/// mission file validated and expanded like an upload to the daemon ([`file_tasks`]).
 ///
 /// # Errors
-/// [`SetupError::UnknownBerth`].
-pub fn tasks(s: &Scenario, info: &MapInfo) -> Result<Vec<Task>, SetupError> {
-    let mut out = Vec::new();
+/// [`SetupError::UnknownBerth`], [`SetupError::Mission`].
+pub fn tasks(s: &Scenario, site: &Site, hull_radius_m: f64) -> Result<TaskList, SetupError> {
+    let mut out = TaskList::default();
     if s.explore_first {
-        out.push(Task::Explore);
+        out.tasks.push(Task::Explore);
     }
+    if let Some(f) = &s.mission_file {
+        let start = s.start.unwrap_or(site.info.start);
+        let FileTasks { tasks, notes } = file_tasks(f, site, start, hull_radius_m)?;
+        out.tasks.extend(tasks);
+        out.notes = notes;
+    }
+    out.tasks.extend(inline_tasks(s, &site.info)?);
+    Ok(out)
+}
+
+/// The inline `[[items]]` as pilot tasks (named berths resolved).
+fn inline_tasks(s: &Scenario, info: &MapInfo) -> Result<Vec<Task>, SetupError> {
+    let mut out = Vec::new();
     for (index, item) in s.items.iter().enumerate() {
         out.push(match item {
             Item::Waypoint {

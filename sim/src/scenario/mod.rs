@@ -10,18 +10,22 @@
 //! seed = 7
 //! explore_first = false
 //! time_limit_s = 600
-//! mission = "dock.plan"      # a QGC .plan, or instead inline [[items]] (see `items`)
+//! mission = "dock.plan"      # a QGC .plan or QGC WPL 110 file, or instead inline [[items]]
+//! geo_origin = [63.4389, 10.3996]  # lat, lon [deg] of x = y = 0 for the file's global items
 //! current = [0.0, 0.0]       # water current, north / east [m/s]; only zero until the hull models it
 //! [noise]                    # optional; every key has the simulator's default
 //! enabled = true
 //! pose_sigma_m = 0.01
 //! ```
 //! File names (map, mission) are relative to the scenario file. Every error names the field.
+//! Inline items are described in [`items`], mission files in [`mission_file`].
 
 mod fields;
 pub mod items;
+pub mod mission_file;
 
 pub use items::{Attitude, Item, Place, Side};
+pub use mission_file::{MissionFile, MissionFormat, DEFAULT_GEO_ORIGIN_DEG};
 
 use autopilot::frames::PoseNed;
 use fields::{bad, boolean, in_range, numbers, only_known, positive, string, table, unsigned};
@@ -120,10 +124,10 @@ pub struct Scenario {
     pub explore_first: bool,
     /// Simulated time after which the run ends as a timeout [s].
     pub time_limit_s: f64,
-    /// The mission, in order.
+    /// The inline mission (`[[items]]`), in order; empty when the mission is a file.
     pub items: Vec<Item>,
-    /// The QGC `.plan` file the items came from, if any (resolved path).
-    pub mission_file: Option<PathBuf>,
+    /// The mission read from a `.plan` / `.waypoints` file (`mission = "FILE"`), if any.
+    pub mission_file: Option<MissionFile>,
     /// Noise settings.
     pub noise: Noise,
     /// Water current in the NED frame, north / east [m/s].
@@ -132,7 +136,7 @@ pub struct Scenario {
     pub pose_rate_hz: f64,
 }
 
-const KEYS: [&str; 15] = [
+const KEYS: [&str; 17] = [
     "map",
     "resolution",
     "origin",
@@ -142,6 +146,8 @@ const KEYS: [&str; 15] = [
     "explore_first",
     "time_limit_s",
     "mission",
+    "geo_origin",
+    "wpl_home_line",
     "items",
     "noise",
     "current",
@@ -160,22 +166,18 @@ const NOISE_KEYS: [&str; 7] = [
     "pose_sigma_deg",
 ];
 
-/// Reads the `.plan` file a scenario names into items. Installed by the runner once the
-/// `mission` crate's importer is available; `None` means "not supported yet".
-pub type PlanReader = fn(&Path) -> Result<Vec<Item>, String>;
-
 impl Scenario {
     /// Reads and parses a scenario file; relative paths in it are resolved against its folder.
     ///
     /// # Errors
     /// [`ScenarioError`] naming the file or the field at fault.
-    pub fn load(path: &Path, plan_reader: Option<PlanReader>) -> Result<Self, ScenarioError> {
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
             path: path.display().to_string(),
             source,
         })?;
         let dir = path.parent().unwrap_or_else(|| Path::new("."));
-        let mut s = Self::parse(&text, dir, plan_reader)?;
+        let mut s = Self::parse(&text, dir)?;
         if let Some(stem) = path.file_stem().and_then(|s| s.to_str()) {
             if s.name == "inline" {
                 s.name = stem.to_string();
@@ -188,11 +190,7 @@ impl Scenario {
     ///
     /// # Errors
     /// [`ScenarioError::Toml`] for bad syntax, [`ScenarioError::Field`] naming the field at fault.
-    pub fn parse(
-        text: &str,
-        base_dir: &Path,
-        plan_reader: Option<PlanReader>,
-    ) -> Result<Self, ScenarioError> {
+    pub fn parse(text: &str, base_dir: &Path) -> Result<Self, ScenarioError> {
         let t: toml::Table = text.parse().map_err(|e: toml::de::Error| {
             ScenarioError::Toml(e.to_string().trim_end().to_string())
         })?;
@@ -265,39 +263,26 @@ impl Scenario {
         if let Some(d) = get("description") {
             string("description", d)?;
         }
-        let (items, mission_file) = match (get("mission"), get("items")) {
-            (Some(_), Some(_)) => {
-                return Err(bad(
-                    "items",
-                    "give either mission = \"FILE.plan\" or [[items]], not both",
-                ))
-            }
-            (Some(m), None) => {
-                let file = base_dir.join(string("mission", m)?);
-                let reader = plan_reader.ok_or_else(|| {
-                    bad(
-                        "mission",
-                        "QGC .plan import is not available in this build; use inline [[items]]",
-                    )
-                })?;
-                let items = reader(&file)
-                    .map_err(|e| bad("mission", format!("{}: {e}", file.display())))?;
-                (items, Some(file))
-            }
-            (None, Some(v)) => {
+        if get("mission").is_some() && get("items").is_some() {
+            return Err(bad(
+                "items",
+                "give either mission = \"FILE\" or [[items]], not both",
+            ));
+        }
+        let mission_file = mission_file::read(&t, base_dir)?;
+        let items = match get("items") {
+            Some(v) => {
                 let toml::Value::Array(a) = v else {
                     return Err(bad("items", "expected an array of tables ([[items]])"));
                 };
-                let items = a
-                    .iter()
+                a.iter()
                     .enumerate()
                     .map(|(i, v)| items::parse_item(i, v))
-                    .collect::<Result<Vec<_>, _>>()?;
-                (items, None)
+                    .collect::<Result<Vec<_>, _>>()?
             }
-            (None, None) => (Vec::new(), None),
+            None => Vec::new(),
         };
-        if items.is_empty() && !explore_first {
+        if items.is_empty() && mission_file.is_none() && !explore_first {
             return Err(bad(
                 "items",
                 "the scenario has nothing to do: give a mission, [[items]] or explore_first = true",
@@ -354,5 +339,7 @@ fn parse_noise(t: &toml::Table) -> Result<Noise, ScenarioError> {
     Ok(n)
 }
 
+#[cfg(test)]
+mod mission_tests;
 #[cfg(test)]
 mod tests;

@@ -24,7 +24,7 @@ side = "port"
 "#;
 
 fn parse(text: &str) -> Result<Scenario, ScenarioError> {
-    Scenario::parse(text, Path::new("/scen"), None)
+    Scenario::parse(text, Path::new("/scen"))
 }
 
 fn field_of(text: &str) -> String {
@@ -113,20 +113,4 @@ fn every_bad_field_is_named() {
 #[test]
 fn toml_syntax_errors_are_reported_as_such() {
     assert!(matches!(parse("map = "), Err(ScenarioError::Toml(_))));
-}
-
-#[test]
-fn a_plan_reader_supplies_the_mission() {
-    fn reader(p: &Path) -> Result<Vec<Item>, String> {
-        assert_eq!(p, Path::new("/scen/dock.plan"));
-        Ok(vec![Item::TakeOff])
-    }
-    let s = Scenario::parse(
-        "map = \"open\"\nmission = \"dock.plan\"",
-        Path::new("/scen"),
-        Some(reader),
-    )
-    .unwrap();
-    assert_eq!(s.items, vec![Item::TakeOff]);
-    assert_eq!(s.mission_file, Some(PathBuf::from("/scen/dock.plan")));
 }

@@ -25,7 +25,7 @@ pub struct Args {
 
 /// Runs the scenario; exit code 0 when it docked or completed, 1 otherwise.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let mut s = Scenario::load(&args.scenario, None).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut s = Scenario::load(&args.scenario).map_err(|e| anyhow::anyhow!("{e}"))?;
     if let Some(seed) = args.seed {
         s.seed = seed;
     }
@@ -34,6 +34,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .write(&args.report)
         .with_context(|| format!("writing the report into {}", args.report.display()))?;
     let r = &out.report;
+    for n in &r.notes {
+        eprintln!("warning: {n}");
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(r)?);
     }
