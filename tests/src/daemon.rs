@@ -71,6 +71,21 @@ impl Daemon {
         self.halt()
     }
 
+    /// Waits for the daemon to end by itself (it runs until its process is killed, or fails)
+    /// and returns its result: a child process that only runs the daemon uses this.
+    ///
+    /// # Errors
+    /// The daemon's own error, or a panic of its thread.
+    pub fn wait(mut self) -> anyhow::Result<()> {
+        match self.thread.take() {
+            Some(t) => match t.join() {
+                Ok(r) => r.map(|_| ()),
+                Err(_) => anyhow::bail!("daemon thread panicked"),
+            },
+            None => Ok(()),
+        }
+    }
+
     fn halt(&mut self) -> anyhow::Result<()> {
         self.stop.notify_one();
         match self.thread.take() {

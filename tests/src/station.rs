@@ -137,23 +137,44 @@ impl GroundStation {
     /// Receives for up to `timeout`, logging everything.
     pub fn pump(&mut self, timeout: Duration) {
         let end = Instant::now() + timeout;
-        let mut buf = [0u8; 2048];
         loop {
-            if let Ok((n, from)) = self.socket.recv_from(&mut buf) {
-                // Follow the latest sender: a restarted udpout daemon has a new port.
-                self.vehicle = Some(from);
-                for f in frame::decode_datagram(&buf[..n], &mut self.stats) {
-                    self.pending.push_back(self.log.len());
-                    self.log.push(Received {
-                        at: Instant::now(),
-                        frame: f,
-                    });
-                }
-            }
+            self.receive_one();
             if Instant::now() >= end {
                 break;
             }
         }
+    }
+
+    /// Receives and logs one datagram, waiting at most the socket's 20 ms read timeout (or not
+    /// at all when non-blocking). True if one arrived.
+    fn receive_one(&mut self) -> bool {
+        let mut buf = [0u8; 2048];
+        let Ok((n, from)) = self.socket.recv_from(&mut buf) else {
+            return false;
+        };
+        // Follow the latest sender: a restarted udpout daemon has a new port.
+        self.vehicle = Some(from);
+        for f in frame::decode_datagram(&buf[..n], &mut self.stats) {
+            self.pending.push_back(self.log.len());
+            self.log.push(Received {
+                at: Instant::now(),
+                frame: f,
+            });
+        }
+        true
+    }
+
+    /// Logs every datagram already queued on the socket without waiting, then forgets them all
+    /// (after a daemon was killed: nothing it sent can be mistaken for its successor's).
+    ///
+    /// # Errors
+    /// Socket errors while switching blocking mode.
+    pub fn drain(&mut self) -> anyhow::Result<()> {
+        self.socket.set_nonblocking(true)?;
+        while self.receive_one() {}
+        self.socket.set_nonblocking(false)?;
+        self.forget();
+        Ok(())
     }
 
     /// The next received message matching `pred` within `timeout` (messages before it that do
@@ -177,7 +198,9 @@ impl GroundStation {
             if Instant::now() >= end {
                 bail!("timed out after {timeout:?} waiting for {what}");
             }
-            self.pump(Duration::from_millis(20));
+            // Back as soon as a datagram arrives (at most 20 ms): a long exchange such as a
+            // download does not wait 20 ms a step.
+            self.receive_one();
         }
     }
 
@@ -394,6 +417,29 @@ impl GroundStation {
                 _ => None,
             }
         })
+    }
+
+    /// PARAM_REQUEST_READ by name and the PARAM_VALUE answer.
+    ///
+    /// # Errors
+    /// No answer within 2 s.
+    pub fn param_read(&mut self, name: &str) -> anyhow::Result<f32> {
+        self.send(MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+            param_index: -1,
+            target_system: self.target,
+            target_component: 1,
+            param_id: name.into(),
+        }))?;
+        self.expect(
+            &format!("PARAM_VALUE {name}"),
+            Duration::from_secs(2),
+            |f| match &f.message {
+                Some(MavMessage::PARAM_VALUE(p)) if p.param_id.to_str().unwrap_or("") == name => {
+                    Some(p.param_value)
+                }
+                _ => None,
+            },
+        )
     }
 
     fn mission_type(t: u8) -> MavMissionType {

@@ -136,6 +136,16 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     Ok(())
 }
 
+/// The text of a state file, `None` if there is none yet. Any other read error stops the start:
+/// starting with defaults would overwrite the stored state at the first change.
+fn read_state(path: &Path) -> anyhow::Result<Option<String>> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => Ok(Some(text)),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(e).with_context(|| path.display().to_string()),
+    }
+}
+
 fn load_map(name: &str, resolution_m: f64) -> anyhow::Result<TerrainGrid> {
     if Path::new(name).exists() {
         return TerrainGrid::load(Path::new(name), resolution_m, [0.0, 0.0])
@@ -203,7 +213,7 @@ pub fn start(args: Args, stop: Arc<Notify>) -> anyhow::Result<ExitCode> {
     let mut params = Params::new();
     params.register_all(PARAMS)?;
     let params_path = state_dir.join("params.json");
-    if let Ok(text) = std::fs::read_to_string(&params_path) {
+    if let Some(text) = read_state(&params_path)? {
         let report = params
             .load_json(&text)
             .with_context(|| params_path.display().to_string())?;
@@ -218,11 +228,11 @@ pub fn start(args: Args, stop: Arc<Notify>) -> anyhow::Result<ExitCode> {
         }
     }
     let plans_path = state_dir.join("plans.json");
-    let plans = match std::fs::read_to_string(&plans_path) {
-        Ok(text) => {
+    let plans = match read_state(&plans_path)? {
+        Some(text) => {
             serde_json::from_str(&text).with_context(|| plans_path.display().to_string())?
         }
-        Err(_) => mission::Plans::default(),
+        None => mission::Plans::default(),
     };
     let start = bundled(&map_name).map(|b| b.info.start).unwrap_or_default();
     let gcs = Gcs::new(
@@ -451,6 +461,9 @@ async fn serve(
             decode.junk_bytes += d.stats.junk_bytes;
         }
         gcs.stats.decode = decode;
+        // On disk before anything goes out: a MISSION_ACK or a PARAM_VALUE echo tells the
+        // ground station the change is stored, so a crash just after it must not lose it.
+        persist(&mut gcs, &params_path, &plans_path)?;
         let sys = gcs.system_id();
         for o in &out {
             let bytes = frame::encode(o, sys, autopilot::gcs::COMPONENT_ID, seq);
@@ -481,21 +494,26 @@ async fn serve(
         if let Some(w) = tlog.as_mut() {
             std::io::Write::flush(w)?;
         }
-        let p = gcs.take_persist();
-        if let Some(text) = p.params {
-            write_atomic(&params_path, text.as_bytes())
-                .with_context(|| params_path.display().to_string())?;
-        }
-        if let Some(plans) = p.plans {
-            let text = serde_json::to_string_pretty(&plans)?;
-            write_atomic(&plans_path, text.as_bytes())
-                .with_context(|| plans_path.display().to_string())?;
-        }
     }
     eprintln!(
         "autopilot: stopped; frames {} dropped {} junk bytes {} send errors {send_errors}",
         gcs.stats.decode.frames, gcs.stats.decode.dropped, gcs.stats.decode.junk_bytes
     );
+    Ok(())
+}
+
+/// Writes what changed (parameters, plans) since the last call, each file atomically.
+fn persist(gcs: &mut Gcs, params_path: &Path, plans_path: &Path) -> anyhow::Result<()> {
+    let p = gcs.take_persist();
+    if let Some(text) = p.params {
+        write_atomic(params_path, text.as_bytes())
+            .with_context(|| params_path.display().to_string())?;
+    }
+    if let Some(plans) = p.plans {
+        let text = serde_json::to_string_pretty(&plans)?;
+        write_atomic(plans_path, text.as_bytes())
+            .with_context(|| plans_path.display().to_string())?;
+    }
     Ok(())
 }
 
