@@ -279,6 +279,11 @@ fn rejection_reason_and_telemetry() {
         MavSeverity::MAV_SEVERITY_WARNING,
         "Dock: berth is inside an obstacle",
     ));
+    // A status line between the refusal and its ACK is not the reason.
+    v.apply(&text(
+        MavSeverity::MAV_SEVERITY_WARNING,
+        "Control: 5 cycles over 20 ms (worst 31 ms)",
+    ));
     v.apply(&MavMessage::COMMAND_ACK(COMMAND_ACK_DATA {
         command: MavCmd::MAV_CMD_SAUCER_NAV_DOCK,
         result: MavResult::MAV_RESULT_DENIED,
@@ -300,7 +305,7 @@ fn rejection_reason_and_telemetry() {
     let a = t.answer.unwrap();
     assert!(!a.accepted && a.command == 45100);
     assert_eq!(a.reason, "Dock: berth is inside an obstacle");
-    assert_eq!(t.log.len(), 1);
+    assert_eq!(t.log.len(), 2);
     // 0.98 m in 0.02 m samples, a point once 0.05 m from the last: every third sample, 17.
     assert_eq!(t.trail.len(), 17, "{:?}", t.trail);
     let p = t.pose.unwrap();

@@ -173,5 +173,16 @@
       <field type="uint16_t" name="rx_errors">Frames received with a bad CRC or length since boot (wraps).</field>
       <field type="uint8_t" name="watchdog" enum="SAUCER_WATCHDOG_STATE">Command watchdog state.</field>
     </message>
+    <message id="53004" name="MAP_PATH">
+      <description>The boat's planned path, for map views (the occupancy map's MAP_TILE has no room
+        for it). TRAJECTORY_REPRESENTATION_WAYPOINTS would fit but is deprecated in common.xml
+        (2025-03) and carries 5 points only. Up to 16 points from the point of the path nearest
+        the boat to the goal, evenly spaced along the path; count = 0: no path. Streamed at
+        2 Hz (SET_MESSAGE_INTERVAL changes it).</description>
+      <field type="uint32_t" name="time_boot_ms" units="ms">Timestamp (time since the daemon started).</field>
+      <field type="float[16]" name="x" units="m">North coordinates in the local NED frame; NaN beyond count.</field>
+      <field type="float[16]" name="y" units="m">East coordinates in the local NED frame; NaN beyond count.</field>
+      <field type="uint8_t" name="count">Number of valid points, 0 to 16.</field>
+    </message>
   </messages>
 </mavlink>

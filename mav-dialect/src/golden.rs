@@ -7,7 +7,7 @@
 
 use crate::saucer::{
     MavMessage, SaucerTileEncoding, SaucerWatchdogState, BOAT_STATUS_DATA,
-    BOAT_THRUSTER_COMMAND_DATA, MAP_INFO_DATA, MAP_TILE_DATA,
+    BOAT_THRUSTER_COMMAND_DATA, MAP_INFO_DATA, MAP_PATH_DATA, MAP_TILE_DATA,
 };
 use mavlink_core::{MAVLinkV2MessageRaw, MavHeader, MavlinkVersion, Message, MessageData};
 
@@ -244,6 +244,45 @@ fn boat_status() {
         extra,
         BOAT_STATUS_DATA::EXTRA_CRC,
         (76, [0xDE, 0x7A]),
+    );
+}
+
+#[test]
+fn map_path() {
+    // Unused entries are NaN on the wire; zeros here, because NaN != NaN would fail the
+    // round-trip comparison (the daemon's NaN padding is tested in gcs::telemetry).
+    let mut x = [0.0f32; 16];
+    let mut y = [0.0f32; 16];
+    (x[0], y[0], x[1], y[1]) = (8.0, 10.0, 8.5, 12.25);
+    let msg = MavMessage::MAP_PATH(MAP_PATH_DATA {
+        time_boot_ms: 1000,
+        x,
+        y,
+        count: 2,
+    });
+    let extra = crc_extra(
+        "MAP_PATH",
+        &[
+            ("uint32_t", "time_boot_ms", 0),
+            ("float", "x", 16),
+            ("float", "y", 16),
+            ("uint8_t", "count", 0),
+        ],
+    );
+    // Wire order: time_boot_ms, x[16], y[16], count; f32 little-endian.
+    let mut payload = vec![0xE8, 0x03, 0x00, 0x00];
+    for v in x.iter().chain(&y) {
+        payload.extend_from_slice(&v.to_le_bytes());
+    }
+    payload.push(2);
+    assert_eq!(&payload[4..8], &[0x00, 0x00, 0x00, 0x41], "8.0");
+    let golden = frame(53004, &payload, extra);
+    check(
+        &msg,
+        &golden,
+        extra,
+        MAP_PATH_DATA::EXTRA_CRC,
+        (224, [0x90, 0x9A]),
     );
 }
 

@@ -17,6 +17,7 @@
 //! | 53001 | `MAP_TILE` | daemon → GCS | one 16×16 tile, both layers, run-length or packed ([`tile`]) |
 //! | 53002 | `BOAT_THRUSTER_COMMAND` | daemon → firmware, 50 Hz | normalised thrust + servo angle per thruster, sequence-numbered |
 //! | 53003 | `BOAT_STATUS` | firmware → daemon | battery, RPM, last applied seq, watchdog state |
+//! | 53004 | `MAP_PATH` | daemon → GCS | the planned path, up to 16 points, for map views |
 //! | cmd 45100 | `MAV_CMD_SAUCER_NAV_DOCK` | GCS → daemon | berth + side/heading + approach distance + final speed, in COMMAND_INT or a mission item |
 //!
 //! Enums: `SaucerMode` (HEARTBEAT custom_mode, 1-based), `SaucerDockSide`, `SaucerCellState`,

@@ -327,6 +327,7 @@ impl Gcs {
                 self.send(tm::sys_status(s, d.frames, d.dropped));
             }
             id::ATTITUDE => self.send(tm::attitude(s, now)),
+            id::MAP_PATH => self.send(tm::map_path(s, now)),
             id::LOCAL_POSITION_NED => {
                 // No position before the first pose: a ground station would draw a jump
                 // from the origin.

@@ -36,6 +36,7 @@ pub mod id {
     pub const PROTOCOL_VERSION: u32 = 300;
     /// OBSTACLE_DISTANCE.
     pub const OBSTACLE_DISTANCE: u32 = 330;
+
     /// AVAILABLE_MODES.
     pub const AVAILABLE_MODES: u32 = 435;
     /// CURRENT_MODE.
@@ -44,6 +45,8 @@ pub mod id {
     pub const MAP_INFO: u32 = 53_000;
     /// MAP_TILE (ours).
     pub const MAP_TILE: u32 = 53_001;
+    /// MAP_PATH (ours): the planned path.
+    pub const MAP_PATH: u32 = 53_004;
 }
 
 /// Default interval of every streamed message; `None` = off until requested.
@@ -63,6 +66,7 @@ pub const DEFAULTS: &[(u32, Option<Duration>)] = &[
     (id::OBSTACLE_DISTANCE, Some(Duration::from_millis(200))),
     (id::CURRENT_MODE, Some(Duration::from_secs(2))),
     (id::MAP_INFO, Some(Duration::from_secs(5))),
+    (id::MAP_PATH, Some(Duration::from_millis(500))),
 ];
 
 /// Why an interval request was refused.

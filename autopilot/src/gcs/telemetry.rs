@@ -2,7 +2,7 @@
 //! unit conversions go through `mav_dialect::units`; positions through the geodetic origin.
 
 use super::modes::Mode;
-use super::vehicle::VehicleState;
+use super::vehicle::{VehicleState, PATH_POINTS};
 use crate::sensors::{Range, Scan, UltrasonicPosition};
 use mav_dialect::saucer::*;
 use mav_dialect::units;
@@ -104,6 +104,23 @@ pub fn attitude(v: &VehicleState, now: Duration) -> MavMessage {
         yawspeed: v.velocity_body.r_radps as f32,
         ..ATTITUDE_DATA::default()
     })
+}
+
+/// MAP_PATH with the planned path (local NED; `count` 0 = no path, unused entries NaN).
+#[must_use]
+pub fn map_path(v: &VehicleState, now: Duration) -> MavMessage {
+    let mut d = MAP_PATH_DATA {
+        time_boot_ms: ms(now),
+        x: [f32::NAN; PATH_POINTS],
+        y: [f32::NAN; PATH_POINTS],
+        count: 0,
+    };
+    for (i, p) in v.path.iter().take(PATH_POINTS).enumerate() {
+        d.x[i] = p.north_m as f32;
+        d.y[i] = p.east_m as f32;
+        d.count += 1;
+    }
+    MavMessage::MAP_PATH(d)
 }
 
 /// LOCAL_POSITION_NED.
@@ -348,6 +365,31 @@ mod tests {
             geo: FlatEarth::new(units::deg_to_rad(63.44), units::deg_to_rad(10.40)),
             alt_m: 0.0,
         }
+    }
+
+    #[test]
+    fn map_path_carries_the_path_and_reaches_a_view() {
+        let mut v = VehicleState::at(PoseNed::default());
+        v.path = (0..20).map(|i| PointNed::new(f64::from(i), 2.0)).collect();
+        let m = map_path(&v, Duration::from_millis(1500));
+        let MavMessage::MAP_PATH(p) = &m else {
+            panic!()
+        };
+        assert_eq!(p.count, 16, "at most 16 points");
+        assert_eq!((p.x[15], p.y[15]), (15.0, 2.0));
+        let mut view = crate::view::model::ViewModel::default();
+        view.apply(&m);
+        assert_eq!(view.telemetry().path.len(), 16);
+        // No path: count 0, NaN padding, and the view's path is cleared.
+        v.path = vec![PointNed::new(1.0, 1.0)];
+        let MavMessage::MAP_PATH(one) = map_path(&v, Duration::ZERO) else {
+            panic!()
+        };
+        assert_eq!(one.count, 1);
+        assert!(one.x[1].is_nan() && one.y[15].is_nan());
+        v.path.clear();
+        view.apply(&map_path(&v, Duration::ZERO));
+        assert!(view.telemetry().path.is_empty());
     }
 
     #[test]

@@ -40,7 +40,13 @@ pub struct VehicleState {
     pub docked: bool,
     /// True when the pose estimate is usable.
     pub pose_valid: bool,
+    /// The planned path ahead, at most [`PATH_POINTS`] points from the boat to the goal
+    /// (empty without a path).
+    pub path: Vec<PointNed>,
 }
+
+/// Points of the path in telemetry (one MAP_PATH carries 16).
+pub const PATH_POINTS: usize = 16;
 
 impl VehicleState {
     /// A disarmed boat in Hold at `pose`.
@@ -59,6 +65,7 @@ impl VehicleState {
             mission_active: false,
             docked: false,
             pose_valid: true,
+            path: Vec::new(),
         }
     }
 }

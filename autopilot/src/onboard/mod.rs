@@ -6,5 +6,5 @@ pub mod links;
 pub mod tasks;
 pub mod vehicle;
 
-pub use tasks::{expand, Expanded};
+pub use tasks::{expand, expand_with, Expanded};
 pub use vehicle::PilotVehicle;

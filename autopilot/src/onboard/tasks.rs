@@ -28,10 +28,30 @@ impl Expanded {
     }
 }
 
-/// Expands `items` from `first` on into tasks. `home` is where a Return item goes; `origin`
-/// places global positions (validation has already refused those it cannot place).
+/// Expands `items` from `first` on into tasks, with the daemon's default `DOCK_LASTWP = 1` (a
+/// final waypoint with a yaw is a dock at that heading, as validation treats it). `home` is
+/// where a Return item goes; `origin` places global positions (validation has already refused
+/// those it cannot place).
 #[must_use]
 pub fn expand(items: &[Item], first: u16, home: PointNed, origin: Option<FlatEarth>) -> Expanded {
+    expand_with(items, first, home, origin, true)
+}
+
+/// [`expand`] with `DOCK_LASTWP` given: `last_waypoint_with_yaw_is_dock`.
+#[must_use]
+pub fn expand_with(
+    items: &[Item],
+    first: u16,
+    home: PointNed,
+    origin: Option<FlatEarth>,
+    last_waypoint_with_yaw_is_dock: bool,
+) -> Expanded {
+    let last_nav = items.iter().rposition(|i| {
+        matches!(
+            i,
+            Item::Waypoint(_) | Item::Dock(_) | Item::Takeoff { .. } | Item::Return
+        )
+    });
     let validator = Validator {
         geo: origin.as_ref().map(|g| g as &dyn mission::GeoFrame),
         ..Validator::new()
@@ -49,7 +69,21 @@ pub fn expand(items: &[Item], first: u16, home: PointNed, origin: Option<FlatEar
         }
         let seq = u16::try_from(i).unwrap_or(u16::MAX);
         let local = |p| validator.local(p).map(|q| (q.north_m, q.east_m));
-        match *item {
+        let as_dock = match *item {
+            Item::Waypoint(w) if last_waypoint_with_yaw_is_dock && Some(i) == last_nav => {
+                w.yaw_rad.filter(|y| y.is_finite()).map(|yaw| {
+                    Item::Dock(mission::Dock {
+                        position: w.position,
+                        side: None,
+                        yaw_rad: Some(yaw),
+                        approach_distance_m: None,
+                        final_speed_mps: None,
+                    })
+                })
+            }
+            _ => None,
+        };
+        match as_dock.unwrap_or(*item) {
             Item::Waypoint(w) => match local(w.position) {
                 Ok((x_m, y_m)) => {
                     out.push(
@@ -244,6 +278,33 @@ mod tests {
         assert!(
             matches!(e.tasks[0], Task::Goto { x_m, y_m, .. } if x_m.abs() < 1e-3 && y_m.abs() < 1e-3)
         );
+    }
+
+    #[test]
+    fn a_final_waypoint_with_a_yaw_is_a_dock_when_dock_lastwp_is_set() {
+        let mut last = wp(3.0, 4.0, 0.0);
+        if let Item::Waypoint(w) = &mut last {
+            w.yaw_rad = Some(1.5);
+        }
+        let items = [
+            wp(1.0, 2.0, 0.0),
+            last,
+            Item::Delay {
+                delay_s: 1.0,
+                kind: mission::DelayKind::Nav,
+            },
+        ];
+        let e = expand(&items, 0, PointNed::default(), None);
+        assert!(matches!(e.tasks[0], Task::Goto { .. }));
+        assert!(matches!(
+            e.tasks[1],
+            Task::Dock { attitude: DockAttitude::Heading(h), .. } if h == 1.5
+        ));
+        let e = expand_with(&items, 0, PointNed::default(), None, false);
+        assert!(matches!(e.tasks[1], Task::Goto { heading_rad: Some(h), .. } if h == 1.5));
+        // Only the last one: an earlier waypoint with a yaw stays a go-to.
+        let e = expand(&[last, wp(5.0, 5.0, 0.0)], 0, PointNed::default(), None);
+        assert!(matches!(e.tasks[0], Task::Goto { .. }));
     }
 
     #[test]

@@ -8,7 +8,7 @@
 //! - a pose older than [`PilotVehicle::POSE_TIMEOUT_S`] stops the thrusters and says so once;
 //! - arming needs a pose unless forced.
 
-use super::tasks::{expand, Expanded};
+use super::tasks::{expand, expand_with, Expanded};
 use crate::actuation::ThrusterCommand;
 use crate::frames::PoseNed;
 use crate::gcs::{Mode, Outcome, Vehicle, VehicleCommand, VehicleEvent, VehicleState};
@@ -51,6 +51,8 @@ pub struct PilotVehicle {
     events: Vec<VehicleEvent>,
     /// Pilot seconds per second of the GCS link's clock (SITL `--speedup`; 1 on a boat).
     clock_scale: f64,
+    /// DOCK_LASTWP: a final waypoint with a yaw is a dock.
+    last_waypoint_dock: bool,
 }
 
 impl PilotVehicle {
@@ -86,7 +88,13 @@ impl PilotVehicle {
             telemetry: None,
             events: Vec::new(),
             clock_scale: 1.0,
+            last_waypoint_dock: true,
         }
+    }
+
+    /// Sets DOCK_LASTWP (a mission's final waypoint with a yaw docks at that heading).
+    pub fn set_last_waypoint_dock(&mut self, on: bool) {
+        self.last_waypoint_dock = on;
     }
 
     /// Runs the pilot's clock `scale` times faster than the GCS link's (SITL faster than real
@@ -302,7 +310,13 @@ impl PilotVehicle {
             mut tasks,
             mut seqs,
             notes,
-        } = expand(items, first, self.home, self.origin);
+        } = expand_with(
+            items,
+            first,
+            self.home,
+            self.origin,
+            self.last_waypoint_dock,
+        );
         for n in notes {
             self.text(WARNING, &n);
         }
@@ -319,6 +333,33 @@ impl PilotVehicle {
         self.seqs = seqs;
         self.pilot.replace_tasks(tasks);
         Outcome::Accepted
+    }
+
+    /// The current path in at most [`crate::gcs::vehicle::PATH_POINTS`] points: from the
+    /// point nearest the boat to the goal, evenly spaced along the way.
+    fn path_ahead(&self) -> Vec<PointNed> {
+        let (Some(path), Some(pose)) = (self.pilot.navigation().path(), self.pose_now()) else {
+            return Vec::new();
+        };
+        let pts = &path.points;
+        let here = crate::plan::PointNed::new(pose.x_m, pose.y_m);
+        let Some(near) = (0..pts.len())
+            .min_by(|&a, &b| pts[a].distance_m(here).total_cmp(&pts[b].distance_m(here)))
+        else {
+            return Vec::new();
+        };
+        let ahead = &pts[near..];
+        let n = crate::gcs::vehicle::PATH_POINTS.min(ahead.len());
+        (0..n)
+            .map(|k| {
+                let i = if n > 1 {
+                    k * (ahead.len() - 1) / (n - 1)
+                } else {
+                    0
+                };
+                PointNed::new(ahead[i].x_m, ahead[i].y_m)
+            })
+            .collect()
     }
 
     fn pose_now(&self) -> Option<PoseNed> {
@@ -368,6 +409,7 @@ impl Vehicle for PilotVehicle {
             mission_active: self.mode == Mode::Auto && !self.seqs.is_empty(),
             docked: self.docked,
             pose_valid: pose.is_some() && self.pose_fresh,
+            path: self.path_ahead(),
         }
     }
 

@@ -126,6 +126,13 @@ impl ViewModel {
                 }
             }
             MavMessage::MISSION_CURRENT(m) => self.tel.mission = Some([m.seq, m.total]),
+            MavMessage::MAP_PATH(t) => {
+                let n = usize::from(t.count).min(t.x.len());
+                self.tel.path = (0..n)
+                    .map(|i| [f64::from(t.x[i]), f64::from(t.y[i])])
+                    .filter(|p| p[0].is_finite() && p[1].is_finite())
+                    .collect();
+            }
             MavMessage::STATUSTEXT(s) => self.status_text(s),
             MavMessage::COMMAND_ACK(a) => {
                 let accepted = a.result == MavResult::MAV_RESULT_ACCEPTED;
@@ -171,7 +178,17 @@ impl ViewModel {
         }
         let text = std::mem::take(&mut self.pending_text);
         let severity = s.severity as u8;
-        if severity <= 4 {
+        // Status lines the daemon sends on its own (link and loop health, failsafes) are never
+        // the reason for a refused command, even when they land just before its ACK.
+        const STATUS: [&str; 6] = [
+            "Control:",
+            "Failsafe:",
+            "Boat link:",
+            "Lidar",
+            "Pose:",
+            "Explore:",
+        ];
+        if severity <= 4 && !STATUS.iter().any(|p| text.starts_with(p)) {
             // The reason may come just before or just after the refused COMMAND_ACK.
             match self.tel.answer.as_mut() {
                 Some(a) if !a.accepted && a.reason.is_empty() => a.reason.clone_from(&text),

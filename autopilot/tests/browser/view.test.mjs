@@ -170,6 +170,20 @@ try {
   console.log(`berth ${b[1]} click:`, acc);
   await page.screenshot({ path: `${out}/3-berth-accepted.png` });
   if (!/accepted/.test(acc)) fail('berth dock not accepted: ' + acc);
+  // The planned path streams in (MAP_PATH) and is drawn (#06f).
+  await page.waitForFunction(() => window.mapView.telemetry.path.length >= 2, null, { timeout: 10000 })
+    .catch(() => fail('no planned path streamed'));
+  await page.waitForTimeout(300);
+  const pathPx = await page.evaluate(() => {
+    const c = document.querySelector('[data-testid=map-canvas]');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (d[i] === 0 && d[i + 1] === 102 && d[i + 2] === 255) n++;
+    return n;
+  });
+  console.log('path pixels', pathPx);
+  if (pathPx < 20) fail('planned path not drawn');
+  await page.screenshot({ path: `${out}/3b-path.png` });
 
   // 4. Hostile input straight over the WebSocket: none may become a command.
   const before = await tel();

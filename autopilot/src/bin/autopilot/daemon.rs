@@ -429,6 +429,8 @@ async fn serve(
                 io.vessel.hull_radius_m,
             );
             vehicle.set_origin(gcs.origin().geo);
+            vehicle
+                .set_last_waypoint_dock(gcs.params().get("DOCK_LASTWP").is_none_or(|v| v >= 0.5));
             let began = std::time::Instant::now();
             let cmd = vehicle.step(now_i);
             overruns.record(began.elapsed(), now, &mut vehicle);
@@ -539,8 +541,9 @@ impl Overruns {
             .last_report
             .is_none_or(|t| now.saturating_sub(t) >= Duration::from_secs(10));
         if self.since_report > 0 && due {
+            // A late cycle now and then (a replan on a busy machine) is news, many are a warning.
             vehicle.note(
-                4,
+                if self.since_report >= 5 { 4 } else { 6 },
                 &format!(
                     "Control: {} cycles over {} ms (worst {:.0} ms, {} in all); those commands went out late",
                     self.since_report,
