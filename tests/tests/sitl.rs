@@ -1,7 +1,10 @@
 //! End-to-end SITL: the simulator (firmware in the loop, emulated RPLidar on a pty, ground-truth
 //! ODOMETRY) and the daemon (in-process, its real shell) over the real links, driven by the test
 //! ground station as QGroundControl would: arm, send a guided dock, see "Dock: complete".
-//! Real time: the dock takes about a minute (`SAUCER_SITL_SPEEDUP=K` runs simulator and daemon
+//! A second test flies issue 5's acceptance: a three-item GLOBAL_RELATIVE_ALT_INT mission uploaded in
+//! QGC's order ending in a waypoint with a 90° yaw, Auto, MISSION_CURRENT advancing, "Dock: complete"
+//! and the reported final pose within the dock tolerance.
+//! Real time: each dock takes about a minute (`SAUCER_SITL_SPEEDUP=K` runs simulator and daemon
 //! K times faster, to try `--speedup` by hand; CI runs real time).
 #![allow(clippy::unwrap_used, missing_docs)]
 
@@ -221,4 +224,106 @@ fn guided_dock_completes_over_the_real_links() {
     assert!(eh < 3.0, "true heading error {eh:.2} deg (tolerance 3 deg)");
     assert_eq!(s.contacts, 0, "no hull contact");
     assert!(s.watchdog_trips == 0, "the firmware watchdog never tripped");
+}
+
+/// A waypoint in GLOBAL_RELATIVE_ALT_INT placed through the daemon's default origin.
+fn global_wp(seq: u16, north_m: f64, east_m: f64, yaw_deg: f32) -> mission::wire::ItemInt {
+    use mission::wire::{cmd, frame, ItemInt};
+    let origin = mission::FlatEarth::new(
+        mav_dialect::units::deg_to_rad(63.4389),
+        mav_dialect::units::deg_to_rad(10.3996),
+    );
+    let (lat, lon) = origin.to_geodetic(mission::PointNed::new(north_m, east_m));
+    ItemInt {
+        seq,
+        current: u8::from(seq == 0),
+        frame: frame::GLOBAL_RELATIVE_ALT_INT,
+        command: cmd::NAV_WAYPOINT,
+        autocontinue: 1,
+        param4: yaw_deg,
+        x: mav_dialect::units::rad_to_deg_e7(lat).unwrap(),
+        y: mav_dialect::units::rad_to_deg_e7(lon).unwrap(),
+        mission_type: 0,
+        ..ItemInt::default()
+    }
+}
+
+#[test]
+fn auto_mission_ending_in_a_dock_waypoint_docks() {
+    let start = autopilot::frames::PoseNed::new(10.0, 10.0, 0.0);
+    let mut rig = Rig::start("sitl-mission", "open", start);
+    rig.gs.wait_heartbeat(Duration::from_secs(5)).unwrap();
+    let report = rig.gs.connect().unwrap();
+    assert!(report.params.len() >= 10 && report.plans[0].is_empty());
+    // Three items, the last a waypoint with a yaw of 90° (a dock, DOCK_LASTWP = 1).
+    let items = vec![
+        global_wp(0, 11.0, 10.0, f32::NAN),
+        global_wp(1, 12.0, 11.0, f32::NAN),
+        global_wp(2, 13.0, 11.0, 90.0),
+    ];
+    assert_eq!(rig.gs.upload(0, &items).unwrap(), 0, "{:?}", rig.gs.texts());
+    let back = rig.gs.download(0).unwrap();
+    assert!(items.iter().zip(&back).all(|(a, b)| a.same_bits(b)) && back.len() == 3);
+    let end = Instant::now() + Duration::from_secs(10);
+    while rig
+        .gs
+        .command(400, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+        .unwrap()
+        != 0
+    {
+        assert!(Instant::now() < end, "never armed: {:?}", rig.gs.texts());
+        rig.gs.pump(Duration::from_millis(200));
+    }
+    // Auto: DO_SET_MODE with CUSTOM_MODE_ENABLED, custom mode 4.
+    assert_eq!(
+        rig.gs
+            .command(176, [1.0, 4.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+            .unwrap(),
+        0,
+        "{:?}",
+        rig.gs.texts()
+    );
+    let since = rig.gs.log.len();
+    rig.wait_text("Dock: complete", Duration::from_secs(150));
+    let seqs: Vec<u16> = rig.gs.log[since..]
+        .iter()
+        .filter_map(|r| match &r.frame.message {
+            Some(MavMessage::MISSION_CURRENT(m)) => Some(m.seq),
+            _ => None,
+        })
+        .collect();
+    assert!(
+        seqs.windows(2).all(|w| w[0] <= w[1]) && seqs.contains(&1) && seqs.contains(&2),
+        "MISSION_CURRENT advances 0 → 1 → 2: {seqs:?}"
+    );
+    rig.gs.pump(Duration::from_millis(500));
+    let pos = rig
+        .gs
+        .log
+        .iter()
+        .rev()
+        .find_map(|r| match &r.frame.message {
+            Some(MavMessage::LOCAL_POSITION_NED(p)) => Some((f64::from(p.x), f64::from(p.y))),
+            _ => None,
+        });
+    let yaw = rig
+        .gs
+        .log
+        .iter()
+        .rev()
+        .find_map(|r| match &r.frame.message {
+            Some(MavMessage::ATTITUDE(a)) => Some(f64::from(a.yaw)),
+            _ => None,
+        });
+    let ((x, y), yaw) = (pos.unwrap(), yaw.unwrap());
+    let e = (x - 13.0).hypot(y - 11.0);
+    let eh = wrap_pi(yaw - 90f64.to_radians()).abs().to_degrees();
+    eprintln!("reported final pose error {e:.3} m, {eh:.2} deg");
+    assert!(
+        e < 0.05,
+        "LOCAL_POSITION_NED {e:.3} m from the berth (tolerance 0.05 m)"
+    );
+    assert!(eh < 3.0, "ATTITUDE yaw {eh:.2} deg off (tolerance 3 deg)");
+    let s = rig.stop();
+    assert_eq!(s.contacts, 0, "no hull contact");
 }
