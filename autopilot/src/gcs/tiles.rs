@@ -368,6 +368,83 @@ mod tests {
         );
     }
 
+    /// Drives `sync` until idle, applying everything to `mirror`; returns the tiles sent.
+    fn pump(
+        sync: &mut TileSync,
+        src: &dyn TileSource,
+        mirror: &mut Mirror,
+        t: &mut Duration,
+    ) -> usize {
+        let mut tiles = 0;
+        loop {
+            for m in sync.poll(src, *t, 1e6, Duration::ZERO) {
+                match m {
+                    MavMessage::MAP_INFO(i) => mirror.apply_info(&i),
+                    MavMessage::MAP_TILE(tl) => {
+                        tiles += 1;
+                        mirror.apply_tile(&tl).unwrap();
+                    }
+                    _ => unreachable!(),
+                }
+            }
+            *t += Duration::from_millis(20);
+            if !sync.busy() {
+                return tiles;
+            }
+        }
+    }
+
+    #[test]
+    fn live_map_mirrors_cell_by_cell_and_resends_only_changed_tiles() {
+        use crate::frames::PoseNed;
+        use crate::map::MapParams;
+        use crate::sensors::{Beam, Scan};
+        let g = crate::world::GridGeometry::new(100, 100, 0.1, [0.0, 0.0]);
+        let mut map = OccupancyMap::new(g, MapParams::default()).unwrap();
+        let scan = |n: usize, r: f64| Scan {
+            stamp: crate::time::Instant::ZERO,
+            beams: (0..n)
+                .map(|i| Beam {
+                    angle_body_rad: i as f64 * std::f64::consts::TAU / n as f64,
+                    range_m: Some(r),
+                })
+                .collect(),
+            range_min_m: 0.15,
+            range_max_m: 6.0,
+        };
+        for _ in 0..3 {
+            map.update_scan(PoseNed::new(5.0, 5.0, 0.0), &scan(360, 2.0));
+        }
+        let mut sync = TileSync::default();
+        let mut mirror = Mirror::default();
+        let mut t = Duration::ZERO;
+        let src = OccupancyTiles(&map);
+        // The revision moved past what was sent (nothing yet): MAP_INFO and every changed tile.
+        assert_eq!(
+            pump(&mut sync, &src, &mut mirror, &mut t),
+            49,
+            "7 × 7 tiles"
+        );
+        let same = |mirror: &Mirror, src: &OccupancyTiles<'_>| {
+            (0..100).all(|r| (0..100).all(|c| mirror.cells[r * 100 + c] == src.cell(r, c)))
+        };
+        assert!(same(&mirror, &src), "full sync: cell by cell");
+        let known = mirror.cells.iter().filter(|&&c| c != 0).count();
+        assert!(known > 1000, "the scans mapped cells: {known}");
+        // A small change in one corner: only its tiles go out, and the mirror follows.
+        let mut map2 = map.clone();
+        for _ in 0..3 {
+            map2.update_scan(PoseNed::new(1.0, 1.0, 0.0), &scan(36, 0.5));
+        }
+        let src2 = OccupancyTiles(&map2);
+        let resent = pump(&mut sync, &src2, &mut mirror, &mut t);
+        assert!(
+            (1..=6).contains(&resent),
+            "only the changed tiles: {resent}"
+        );
+        assert!(same(&mirror, &src2), "incremental sync: cell by cell");
+    }
+
     #[test]
     fn mirror_rejects_bad_tiles() {
         let mut m = Mirror::default();
