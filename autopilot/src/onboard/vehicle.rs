@@ -266,13 +266,13 @@ impl PilotVehicle {
             Event::Aborted { index, reason } => {
                 let what = match self.seq_of(index) {
                     Some(s) => format!("Mission: item {s} aborted: {reason}"),
-                    None => format!("{}: aborted: {reason}", mode_name(self.mode)),
+                    None => format!("{}: aborted: {reason}", self.mode.name()),
                 };
                 self.text(WARNING, &what);
             }
             Event::MissionComplete => {
                 let what = if self.seqs.is_empty() {
-                    format!("{}: done, holding", mode_name(self.mode))
+                    format!("{}: done, holding", self.mode.name())
                 } else {
                     "Mission: complete, holding".to_owned()
                 };
@@ -366,18 +366,6 @@ impl PilotVehicle {
         self.telemetry
             .filter(|t| t.activity != Activity::WaitingForPose)
             .map(|t| t.pose)
-    }
-}
-
-fn mode_name(m: Mode) -> &'static str {
-    match m {
-        Mode::Manual => "Manual",
-        Mode::Hold => "Hold",
-        Mode::Explore => "Explore",
-        Mode::Auto => "Auto",
-        Mode::Guided => "Guided",
-        Mode::Dock => "Dock",
-        Mode::Return => "Return",
     }
 }
 
