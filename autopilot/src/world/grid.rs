@@ -1,7 +1,7 @@
 //! The terrain grid: one [`Terrain`] per cell of a [`GridGeometry`].
 
 use super::error::check_geometry;
-use super::{Cell, GridGeometry, MapError, Terrain};
+use super::{Cell, GridGeometry, MapError, MapFormat, Terrain};
 use std::path::Path;
 
 /// How many cells of each kind a grid holds.
@@ -53,39 +53,20 @@ impl TerrainGrid {
         Self::new(geometry, vec![Terrain::Free; geometry.len()])
     }
 
-    /// Loads a map file by extension: `.png` (thesis colours), `.map` (Moving AI), `.txt`.
+    /// Loads a map file by extension: `.png` (thesis colours), `.map` (Moving AI), `.txt`
+    /// (see [`MapFormat`]); the bytes go through [`Self::from_bytes`].
     ///
     /// # Errors
     /// [`MapError::Io`], [`MapError::UnknownFormat`], or the format's own errors.
     pub fn load(path: &Path, resolution_m: f64, origin_ned: [f64; 2]) -> Result<Self, MapError> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        let read = || {
-            std::fs::read(path).map_err(|source| MapError::Io {
-                path: path.to_path_buf(),
-                source,
-            })
-        };
-        let text = |bytes: Vec<u8>| {
-            String::from_utf8(bytes).map_err(|e| MapError::Line {
-                format: "text",
-                line: 1 + e.as_bytes()[..e.utf8_error().valid_up_to()]
-                    .iter()
-                    .filter(|b| **b == b'\n')
-                    .count(),
-                message: "not valid UTF-8".to_owned(),
-            })
-        };
-        match ext.as_deref() {
-            Some("png") => Self::from_png_bytes(&read()?, resolution_m, origin_ned),
-            Some("map") => Self::from_movingai_str(&text(read()?)?, resolution_m, origin_ned),
-            Some("txt") => Self::from_text(&text(read()?)?, resolution_m, origin_ned),
-            _ => Err(MapError::UnknownFormat {
-                path: path.to_path_buf(),
-            }),
-        }
+        let format = MapFormat::of_path(path).ok_or_else(|| MapError::UnknownFormat {
+            path: path.to_path_buf(),
+        })?;
+        let bytes = std::fs::read(path).map_err(|source| MapError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_bytes(format, &bytes, resolution_m, origin_ned)
     }
 
     /// The same cells with another resolution and origin.

@@ -7,7 +7,8 @@
 //!   appendix A.1). Both occupied kinds block the hull.
 //! - Loaders: PNG with the thesis colours ([`TerrainGrid::from_png_bytes`]), Moving AI `.map`
 //!   ([`TerrainGrid::from_movingai_str`]), a plain text format for tests
-//!   ([`TerrainGrid::from_text`]), any of them by file extension ([`TerrainGrid::load`]).
+//!   ([`TerrainGrid::from_text`]); any of them from bytes by [`MapFormat`]
+//!   ([`TerrainGrid::from_bytes`]) or from a file by its extension ([`TerrainGrid::load`]).
 //! - [`bundled`] returns a bundled map (`harbour`, `basin`, `open`) with its start pose and berths.
 //!
 //! ```
@@ -19,6 +20,7 @@
 
 mod bundled;
 mod error;
+mod format;
 mod geometry;
 mod grid;
 mod movingai;
@@ -27,6 +29,7 @@ mod text;
 
 pub use bundled::{bundled, Berth, BundledMap, MapInfo, QuaySide, BUNDLED_NAMES};
 pub use error::MapError;
+pub use format::MapFormat;
 pub use geometry::{Cell, GridGeometry};
 pub use grid::{TerrainCounts, TerrainGrid};
 
