@@ -32,6 +32,12 @@ impl Default for ProtocolConfig {
     }
 }
 
+/// `timeout` after `now`, saturating at [`Duration::MAX`]: the caller's epoch is its own, so any
+/// `now` is valid and must not overflow (`+` on `Duration` panics).
+fn deadline_after(now: Duration, timeout: Duration) -> Duration {
+    now.saturating_add(timeout)
+}
+
 #[derive(Debug, Clone)]
 struct Upload {
     peer: Peer,
@@ -158,7 +164,7 @@ impl Machine {
         let seq = u16::try_from(up.items.len()).unwrap_or(u16::MAX);
         if up.retries < self.config.max_retries {
             up.retries += 1;
-            up.deadline = now + self.config.item_timeout;
+            up.deadline = deadline_after(now, self.config.item_timeout);
             self.stats.retries += 1;
             let to = up.peer;
             out.push(self.request(to, seq));
@@ -212,7 +218,7 @@ impl Machine {
             peer: from,
             count,
             items: Vec::with_capacity(usize::from(count)),
-            deadline: now + self.config.item_timeout,
+            deadline: deadline_after(now, self.config.item_timeout),
             retries: 0,
         });
         out.push(self.request(from, 0));
@@ -248,7 +254,7 @@ impl Machine {
             // mavlink.io: an out-of-sequence item is dropped and the expected one re-requested;
             // like ArduPilot we also say so with MAV_MISSION_INVALID_SEQUENCE.
             let count = up.count;
-            up.deadline = now + self.config.item_timeout;
+            up.deadline = deadline_after(now, self.config.item_timeout);
             self.stats.rejected += 1;
             out.push(self.ack(from, MissionResult::InvalidSequence, 0));
             self.text(
@@ -273,7 +279,7 @@ impl Machine {
         };
         up.items.push(item);
         up.retries = 0;
-        up.deadline = now + self.config.item_timeout;
+        up.deadline = deadline_after(now, self.config.item_timeout);
         if w.seq + 1 < count {
             out.push(self.request(from, w.seq + 1));
             return;

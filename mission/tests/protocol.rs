@@ -382,3 +382,29 @@ fn fence_polygon_and_circle_upload_and_incomplete_polygon_is_refused() {
     assert_eq!(acks(&out)[0].result, MissionResult::Unsupported);
     assert!(texts(&out)[0].contains("command 16 is not supported in a fence plan"));
 }
+
+#[test]
+fn times_near_duration_max_saturate_instead_of_panicking() {
+    // Found by fuzz/fuzz_targets/mission_server.rs (arbitrary times): `now + item_timeout`
+    // overflowed and panicked.
+    let mut s = server();
+    let v = Validator::new();
+    let late = std::time::Duration::MAX - ms(10);
+    let out = s.handle(GCS, count(2, MissionType::Mission), late, &v);
+    assert_eq!(requests(&out), vec![0]);
+    assert_eq!(
+        s.poll_at(),
+        Some(std::time::Duration::MAX),
+        "deadline saturates"
+    );
+    let item = three_items()[0];
+    let out = s.handle(GCS, Incoming::Item(item), late, &v);
+    assert_eq!(requests(&out), vec![1]);
+    let out = s.poll(std::time::Duration::MAX);
+    assert_eq!(
+        requests(&out),
+        vec![1],
+        "re-requested at the saturated deadline"
+    );
+    assert!(s.plans().mission.items.is_empty(), "nothing stored yet");
+}
