@@ -232,15 +232,7 @@ impl GroundStation {
             msg_id: raw::COMMAND_LONG_ID,
             payload: p,
         })?;
-        self.expect(
-            &format!("COMMAND_ACK for {command}"),
-            Duration::from_secs(2),
-            |f| {
-                (f.msg_id == raw::COMMAND_ACK_ID
-                    && u16::from_le_bytes([f.payload[0], f.payload[1]]) == command)
-                    .then_some(f.payload[2])
-            },
-        )
+        self.wait_ack(command)
     }
 
     /// COMMAND_INT (params 1-4, x, y as the frame encodes them, z) and its ACK result.
@@ -268,6 +260,11 @@ impl GroundStation {
             msg_id: raw::COMMAND_INT_ID,
             payload: p,
         })?;
+        self.wait_ack(command)
+    }
+
+    /// The result of the next COMMAND_ACK for `command`, within 2 s.
+    fn wait_ack(&mut self, command: u16) -> anyhow::Result<u8> {
         self.expect(
             &format!("COMMAND_ACK for {command}"),
             Duration::from_secs(2),
@@ -277,6 +274,55 @@ impl GroundStation {
                     .then_some(f.payload[2])
             },
         )
+    }
+
+    /// Arms, retrying every 200 ms until the daemon accepts (it refuses until a pose arrived).
+    ///
+    /// # Errors
+    /// Not armed within `timeout`, with the STATUSTEXTs so far.
+    pub fn arm_when_ready(&mut self, timeout: Duration) -> anyhow::Result<()> {
+        let end = Instant::now() + timeout;
+        while self.command(400, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])? != 0 {
+            if Instant::now() >= end {
+                anyhow::bail!("never armed: {:?}", self.texts());
+            }
+            self.pump(Duration::from_millis(200));
+        }
+        Ok(())
+    }
+
+    /// Rebuilds the map from the MAP_INFO and MAP_TILEs logged from `since` on, receiving until
+    /// `n_tiles` distinct tiles arrived or `timeout` passed; returns the mirror and how many
+    /// distinct tiles it got.
+    ///
+    /// # Errors
+    /// A tile the mirror refuses.
+    pub fn mirror_tiles(
+        &mut self,
+        since: usize,
+        n_tiles: usize,
+        timeout: Duration,
+    ) -> anyhow::Result<(autopilot::gcs::tiles::Mirror, usize)> {
+        let mut mirror = autopilot::gcs::tiles::Mirror::default();
+        let mut seen = std::collections::BTreeSet::new();
+        let end = Instant::now() + timeout;
+        while seen.len() < n_tiles && Instant::now() < end {
+            self.pump(Duration::from_millis(50));
+            for r in &self.log[since..] {
+                match &r.frame.message {
+                    Some(MavMessage::MAP_INFO(i)) if mirror.tile_size == 0 => mirror.apply_info(i),
+                    Some(MavMessage::MAP_TILE(t))
+                        if mirror.tile_size > 0 && seen.insert((t.tile_row, t.tile_col)) =>
+                    {
+                        mirror.apply_tile(t).map_err(|e| {
+                            anyhow::anyhow!("tile {}, {}: {e:?}", t.tile_row, t.tile_col)
+                        })?;
+                    }
+                    _ => {}
+                }
+            }
+        }
+        Ok((mirror, seen.len()))
     }
 
     /// MAV_CMD_REQUEST_MESSAGE; returns the ACK result.

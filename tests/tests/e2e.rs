@@ -3,7 +3,6 @@
 #![allow(clippy::unwrap_used, deprecated)]
 
 use autopilot::gcs::frame::{decode_datagram, DecodeStats};
-use autopilot::gcs::tiles::Mirror;
 use autopilot::gcs::{tlog, PARAMS};
 use mav_dialect::saucer::*;
 use mission::wire::{cmd, frame, ItemInt};
@@ -344,24 +343,10 @@ fn map_tiles_rebuild_the_daemons_map_cell_by_cell() {
     let g = map.grid.geometry();
     let (rows, cols) = (g.rows, g.cols);
     let n_tiles = rows.div_ceil(16) * cols.div_ceil(16);
-    let mut mirror = Mirror::default();
-    let end = Instant::now() + Duration::from_secs(10);
-    let mut seen = std::collections::BTreeSet::new();
-    while seen.len() < n_tiles && Instant::now() < end {
-        gs.pump(Duration::from_millis(50));
-        for r in &gs.log[since..] {
-            match &r.frame.message {
-                Some(MavMessage::MAP_INFO(i)) if mirror.tile_size == 0 => mirror.apply_info(i),
-                Some(MavMessage::MAP_TILE(t))
-                    if mirror.tile_size > 0 && seen.insert((t.tile_row, t.tile_col)) =>
-                {
-                    mirror.apply_tile(t).unwrap();
-                }
-                _ => {}
-            }
-        }
-    }
-    assert_eq!(seen.len(), n_tiles, "every tile arrived");
+    let (mirror, seen) = gs
+        .mirror_tiles(since, n_tiles, Duration::from_secs(10))
+        .unwrap();
+    assert_eq!(seen, n_tiles, "every tile arrived");
     assert_eq!(mirror.size, (rows, cols));
     let known = mirror.cells.iter().filter(|&&c| c != 0).count();
     assert_eq!(known, 0, "no sensor ran, so no cell is known");

@@ -9,7 +9,6 @@
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use autopilot::frames::wrap_pi;
-use autopilot::gcs::tiles::Mirror;
 use autopilot::world::{Cell, Terrain};
 use mav_dialect::saucer::*;
 use saucer_tests::daemon::{temp_dir, Daemon, Options};
@@ -20,7 +19,7 @@ use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::thread::JoinHandle;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 fn free_port() -> SocketAddr {
     UdpSocket::bind(("127.0.0.1", 0))
@@ -133,16 +132,7 @@ fn guided_dock_completes_over_the_real_links() {
     let mut rig = Rig::start("sitl-dock", "open", start);
     rig.gs.wait_heartbeat(Duration::from_secs(5)).unwrap();
     // Arming waits for the first ODOMETRY from the simulator.
-    let end = Instant::now() + Duration::from_secs(10);
-    while rig
-        .gs
-        .command(400, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-        .unwrap()
-        != 0
-    {
-        assert!(Instant::now() < end, "never armed: {:?}", rig.gs.texts());
-        rig.gs.pump(Duration::from_millis(200));
-    }
+    rig.gs.arm_when_ready(Duration::from_secs(10)).unwrap();
     // A berth outside the map is refused in words, and nothing moves.
     let r = rig
         .gs
@@ -180,24 +170,11 @@ fn guided_dock_completes_over_the_real_links() {
     assert_eq!(rig.gs.request_message(53_001, 0.0).unwrap(), 0);
     let g = *rig.world.grid().geometry();
     let n_tiles = g.rows.div_ceil(16) * g.cols.div_ceil(16);
-    let mut mirror = Mirror::default();
-    let mut seen = std::collections::BTreeSet::new();
-    let end = Instant::now() + Duration::from_secs(10);
-    while seen.len() < n_tiles && Instant::now() < end {
-        rig.gs.pump(Duration::from_millis(50));
-        for r in &rig.gs.log[since..] {
-            match &r.frame.message {
-                Some(MavMessage::MAP_INFO(i)) if mirror.tile_size == 0 => mirror.apply_info(i),
-                Some(MavMessage::MAP_TILE(t))
-                    if mirror.tile_size > 0 && seen.insert((t.tile_row, t.tile_col)) =>
-                {
-                    mirror.apply_tile(t).unwrap();
-                }
-                _ => {}
-            }
-        }
-    }
-    assert_eq!(seen.len(), n_tiles, "every tile arrived");
+    let (mirror, seen) = rig
+        .gs
+        .mirror_tiles(since, n_tiles, Duration::from_secs(10))
+        .unwrap();
+    assert_eq!(seen, n_tiles, "every tile arrived");
     let (mut free, mut free_ok) = (0usize, 0usize);
     for r in 0..g.rows {
         for c in 0..g.cols {
@@ -264,16 +241,7 @@ fn auto_mission_ending_in_a_dock_waypoint_docks() {
     assert_eq!(rig.gs.upload(0, &items).unwrap(), 0, "{:?}", rig.gs.texts());
     let back = rig.gs.download(0).unwrap();
     assert!(items.iter().zip(&back).all(|(a, b)| a.same_bits(b)) && back.len() == 3);
-    let end = Instant::now() + Duration::from_secs(10);
-    while rig
-        .gs
-        .command(400, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-        .unwrap()
-        != 0
-    {
-        assert!(Instant::now() < end, "never armed: {:?}", rig.gs.texts());
-        rig.gs.pump(Duration::from_millis(200));
-    }
+    rig.gs.arm_when_ready(Duration::from_secs(10)).unwrap();
     // Auto: DO_SET_MODE with CUSTOM_MODE_ENABLED, custom mode 4.
     assert_eq!(
         rig.gs
