@@ -177,6 +177,10 @@ pub struct LinkStats {
     pub poses_refused: u64,
     /// Decoder counters of every transport, summed by the shell.
     pub decode: DecodeStats,
+    /// The control cycle's timing, set by the shell after every cycle.
+    pub cycle: super::cycle::CycleReport,
+    /// Queue and socket drops, counted by the shell.
+    pub queues: super::health::QueueDrops,
 }
 
 /// What the core needs from the rest of the daemon on each call.

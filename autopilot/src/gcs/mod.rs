@@ -2,6 +2,9 @@
 //! The daemon (`autopilot run`) owns the sockets and the clock and calls [`Gcs::handle`] for
 //! every received frame and [`Gcs::poll`] at [`Gcs::poll_at`].
 //!
+//! - [`cycle`]: the control cycle's timing (jitter histogram, overruns) as a pure tracker.
+//! - [`health`]: how that timing and every dropped frame are reported (SYS_STATUS,
+//!   NAMED_VALUE_FLOAT / NAMED_VALUE_INT).
 //! - [`frame`]: per-datagram and stream decoders (dropped frames counted), MAVLink 2 encoder.
 //! - [`raw`]: field readers for COMMAND_* and MISSION_ITEM_INT whose values the generated
 //!   enums cannot hold (an unknown command still gets its COMMAND_ACK).
@@ -31,8 +34,10 @@
 //! ```
 
 mod core;
+pub mod cycle;
 pub mod failsafe;
 pub mod frame;
+pub mod health;
 mod mission_link;
 pub mod modes;
 pub mod params;

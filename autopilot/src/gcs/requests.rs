@@ -323,8 +323,19 @@ impl Gcs {
         match msg_id {
             id::HEARTBEAT => self.send(tm::heartbeat(s)),
             id::SYS_STATUS => {
-                let d = self.stats.decode;
-                self.send(tm::sys_status(s, d.frames, d.dropped));
+                let stats = self.stats;
+                self.send(tm::sys_status(s, &stats));
+            }
+            id::NAMED_VALUE_FLOAT => {
+                for m in super::health::named_floats(&self.stats.cycle, now) {
+                    self.send(m);
+                }
+            }
+            id::NAMED_VALUE_INT => {
+                let st = self.stats;
+                for m in super::health::named_ints(&st.cycle, &st.decode, &st.queues, now) {
+                    self.send(m);
+                }
             }
             id::ATTITUDE => self.send(tm::attitude(s, now)),
             id::MAP_PATH => self.send(tm::map_path(s, now)),

@@ -36,6 +36,10 @@ pub mod id {
     pub const PROTOCOL_VERSION: u32 = 300;
     /// OBSTACLE_DISTANCE.
     pub const OBSTACLE_DISTANCE: u32 = 330;
+    /// NAMED_VALUE_FLOAT (control-cycle jitter, `gcs::health`).
+    pub const NAMED_VALUE_FLOAT: u32 = 251;
+    /// NAMED_VALUE_INT (cycle and drop counters, `gcs::health`).
+    pub const NAMED_VALUE_INT: u32 = 252;
 
     /// AVAILABLE_MODES.
     pub const AVAILABLE_MODES: u32 = 435;
@@ -67,6 +71,8 @@ pub const DEFAULTS: &[(u32, Option<Duration>)] = &[
     (id::CURRENT_MODE, Some(Duration::from_secs(2))),
     (id::MAP_INFO, Some(Duration::from_secs(5))),
     (id::MAP_PATH, Some(Duration::from_millis(500))),
+    (id::NAMED_VALUE_FLOAT, Some(Duration::from_secs(1))),
+    (id::NAMED_VALUE_INT, Some(Duration::from_secs(1))),
 ];
 
 /// Why an interval request was refused.

@@ -1,6 +1,7 @@
 //! Telemetry messages built from a [`VehicleState`] snapshot (PROTOCOL.md "Telemetry"). All
 //! unit conversions go through `mav_dialect::units`; positions through the geodetic origin.
 
+use super::core::LinkStats;
 use super::modes::Mode;
 use super::vehicle::{VehicleState, PATH_POINTS};
 use crate::sensors::{Range, Scan, UltrasonicPosition};
@@ -161,9 +162,12 @@ fn millivolts(v: f64) -> u16 {
     }
 }
 
-/// SYS_STATUS with the comm drop rate [%·100] and error count from the decoder.
+/// SYS_STATUS: the comm drop rate [%·100] and error count from the decoder, the control
+/// cycle's load and the error counters of [`super::health`] (its docs say which is which).
 #[must_use]
-pub fn sys_status(v: &VehicleState, frames: u64, dropped: u64) -> MavMessage {
+pub fn sys_status(v: &VehicleState, stats: &LinkStats) -> MavMessage {
+    let (frames, dropped) = (stats.decode.frames, stats.decode.dropped);
+    let errors = super::health::error_counts(&stats.cycle, &stats.queues);
     let present = MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
         | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_LASER_POSITION
         | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_BATTERY;
@@ -183,6 +187,11 @@ pub fn sys_status(v: &VehicleState, frames: u64, dropped: u64) -> MavMessage {
         current_battery: -1,
         drop_rate_comm: rate,
         errors_comm: u16::try_from(dropped).unwrap_or(u16::MAX),
+        load: stats.cycle.load_permille,
+        errors_count1: errors[0],
+        errors_count2: errors[1],
+        errors_count3: errors[2],
+        errors_count4: errors[3],
         battery_remaining: -1,
         ..SYS_STATUS_DATA::default()
     })

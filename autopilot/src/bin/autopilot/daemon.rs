@@ -6,6 +6,7 @@
 //! VISION_POSITION_ESTIMATE, ATT_POS_MOCAP; the simulator sends ground truth this way).
 
 use anyhow::{bail, Context as _};
+use autopilot::gcs::cycle::CycleTiming;
 use autopilot::gcs::{frame, tiles::OccupancyTiles, tlog, Context, Gcs, Params, PARAMS};
 use autopilot::lidar::LidarMount;
 use autopilot::map::OccupancyMap;
@@ -19,6 +20,7 @@ use std::collections::HashMap;
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
@@ -298,6 +300,14 @@ struct Io {
 /// The control cycle period (50 Hz, thesis sec. 3.3).
 const CONTROL_PERIOD: Duration = Duration::from_millis(20);
 
+/// Depth of the one queue between the transports and the loop (datagrams, TCP chunks). A UDP
+/// datagram that finds it full is dropped and counted (`RX_QDROP`); a TCP reader waits
+/// instead (the stream must not lose bytes; TCP's own flow control slows the peer).
+const INPUT_QUEUE: usize = 256;
+/// Depth of each TCP peer's write queue; a frame that finds it full is dropped and counted
+/// (`TX_DROP`).
+const TCP_WRITE_QUEUE: usize = 512;
+
 #[allow(clippy::too_many_arguments)]
 async fn serve(
     endpoints: Vec<Endpoint>,
@@ -310,7 +320,8 @@ async fn serve(
     plans_path: PathBuf,
     stop: Arc<Notify>,
 ) -> anyhow::Result<()> {
-    let (tx, mut rx) = mpsc::channel::<Input>(256);
+    let (tx, mut rx) = mpsc::channel::<Input>(INPUT_QUEUE);
+    let rx_queue_drops = Arc::new(AtomicU64::new(0));
     let mut udps = Vec::new();
     for ep in endpoints {
         match ep {
@@ -325,7 +336,7 @@ async fn serve(
                         .await
                         .with_context(|| format!("udpout:{target}"))?,
                 );
-                spawn_udp_reader(udps.len(), s.clone(), tx.clone());
+                spawn_udp_reader(udps.len(), s.clone(), tx.clone(), rx_queue_drops.clone());
                 udps.push(Udp {
                     socket: s,
                     peers: HashMap::new(),
@@ -338,7 +349,7 @@ async fn serve(
                         .await
                         .with_context(|| format!("udpin:{addr}"))?,
                 );
-                spawn_udp_reader(udps.len(), s.clone(), tx.clone());
+                spawn_udp_reader(udps.len(), s.clone(), tx.clone(), rx_queue_drops.clone());
                 udps.push(Udp {
                     socket: s,
                     peers: HashMap::new(),
@@ -379,10 +390,8 @@ async fn serve(
         _threads.push(links::spawn_lidar(path, LidarMount::default(), lidar_tx));
     }
     let mut snapshot: OccupancyMap = vehicle.pilot().navigation().map().clone();
-    let mut overruns = Overruns {
-        period: CONTROL_PERIOD.div_f64(io.speedup),
-        ..Overruns::default()
-    };
+    let mut timing = CycleTiming::new(CONTROL_PERIOD.div_f64(io.speedup));
+    let mut overruns = OverrunNotes::default();
     let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
     let mut control = tokio::time::interval(CONTROL_PERIOD.div_f64(io.speedup));
     control.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
@@ -392,8 +401,12 @@ async fn serve(
         let now = t0.elapsed();
         let deadline = t0 + gcs.poll_at(now);
         let mut received = Vec::new();
-        let mut cycle = false;
+        let mut cycle = None;
         tokio::select! {
+            // The control tick first: under a flood of input it must not wait its turn behind
+            // datagrams (an iteration handles one datagram, so it waits at most one).
+            biased;
+            scheduled = control.tick() => cycle = Some(scheduled),
             input = rx.recv() => match input {
                 Some(Input::Datagram(i, peer, data)) => {
                     if let Some(u) = udps.get_mut(i) {
@@ -413,13 +426,12 @@ async fn serve(
                 None => bail!("every transport closed"),
             },
             () = tokio::time::sleep_until(deadline) => {}
-            _ = control.tick() => cycle = true,
             _ = tokio::signal::ctrl_c() => break,
             _ = term.recv() => break,
             () = stop.notified() => break,
         }
         let now = t0.elapsed();
-        if cycle {
+        if let Some(scheduled) = cycle {
             let now_i = autopilot::time::Instant::from_secs_f64(now.as_secs_f64() * io.speedup);
             drain_links(
                 &mut vehicle,
@@ -431,12 +443,14 @@ async fn serve(
             vehicle.set_origin(gcs.origin().geo);
             vehicle
                 .set_last_waypoint_dock(gcs.params().get("DOCK_LASTWP").is_none_or(|v| v >= 0.5));
-            let began = std::time::Instant::now();
+            let began = t0.elapsed();
             let cmd = vehicle.step(now_i);
-            overruns.record(began.elapsed(), now, &mut vehicle);
             if let Some(tx) = &commands {
                 let _ = tx.send((cmd, vehicle.armed()));
             }
+            timing.record(scheduled.saturating_duration_since(t0), began, t0.elapsed());
+            gcs.stats.cycle = timing.report();
+            overruns.note(&gcs.stats.cycle, now, &mut vehicle);
             let live = vehicle.pilot().navigation().map();
             if live.revision() != snapshot.revision() {
                 snapshot.clone_from(live);
@@ -463,6 +477,10 @@ async fn serve(
             decode.junk_bytes += d.stats.junk_bytes;
         }
         gcs.stats.decode = decode;
+        gcs.stats.queues = autopilot::gcs::health::QueueDrops {
+            rx_queue: rx_queue_drops.load(Ordering::Relaxed),
+            tx: send_errors,
+        };
         // On disk before anything goes out: a MISSION_ACK or a PARAM_VALUE echo tells the
         // ground station the change is stored, so a crash just after it must not lose it.
         persist(&mut gcs, &params_path, &plans_path)?;
@@ -486,20 +504,34 @@ async fn serve(
                     }
                 }
             }
-            tcp.retain(|_, (_, w)| {
-                !matches!(
-                    w.try_send(bytes.clone()),
-                    Err(mpsc::error::TrySendError::Closed(_))
-                )
+            tcp.retain(|_, (_, w)| match w.try_send(bytes.clone()) {
+                Ok(()) => true,
+                Err(mpsc::error::TrySendError::Full(_)) => {
+                    send_errors += 1;
+                    true
+                }
+                Err(mpsc::error::TrySendError::Closed(_)) => false,
             });
         }
         if let Some(w) = tlog.as_mut() {
             std::io::Write::flush(w)?;
         }
     }
+    let c = gcs.stats.cycle;
     eprintln!(
-        "autopilot: stopped; frames {} dropped {} junk bytes {} send errors {send_errors}",
-        gcs.stats.decode.frames, gcs.stats.decode.dropped, gcs.stats.decode.junk_bytes
+        "autopilot: stopped; frames {} dropped {} junk bytes {} input queue drops {} \
+         frames not sent {send_errors}; control cycles {} overruns {} skipped {} \
+         jitter p50 {:.2} ms p99 {:.2} ms max {:.2} ms",
+        gcs.stats.decode.frames,
+        gcs.stats.decode.dropped,
+        gcs.stats.decode.junk_bytes,
+        gcs.stats.queues.rx_queue,
+        c.cycles,
+        c.overruns,
+        c.skipped,
+        c.jitter_p50.as_secs_f64() * 1e3,
+        c.jitter_p99.as_secs_f64() * 1e3,
+        c.jitter_max.as_secs_f64() * 1e3,
     );
     Ok(())
 }
@@ -519,41 +551,43 @@ fn persist(gcs: &mut Gcs, params_path: &Path, plans_path: &Path) -> anyhow::Resu
     Ok(())
 }
 
-/// Control cycles that took longer than the period: counted, and reported at most every 10 s.
+/// Control-cycle overruns in words: at most every 10 s, a STATUSTEXT with how many cycles
+/// finished late since the last one (the numbers go out in SYS_STATUS / NAMED_VALUE_*).
 #[derive(Debug, Default)]
-struct Overruns {
-    /// The cycle's wall-clock period (20 ms, shorter under `--speedup`).
-    period: Duration,
-    total: u64,
-    since_report: u64,
-    worst: Duration,
+struct OverrunNotes {
+    /// Overruns already reported.
+    reported: u64,
+    /// Skipped ticks already reported.
+    skipped: u64,
     last_report: Option<Duration>,
 }
 
-impl Overruns {
-    fn record(&mut self, took: Duration, now: Duration, vehicle: &mut PilotVehicle) {
-        if took > self.period {
-            self.total += 1;
-            self.since_report += 1;
-            self.worst = self.worst.max(took);
-        }
+impl OverrunNotes {
+    fn note(
+        &mut self,
+        c: &autopilot::gcs::cycle::CycleReport,
+        now: Duration,
+        vehicle: &mut PilotVehicle,
+    ) {
+        let new = c.overruns - self.reported;
         let due = self
             .last_report
             .is_none_or(|t| now.saturating_sub(t) >= Duration::from_secs(10));
-        if self.since_report > 0 && due {
+        if new > 0 && due {
             // A late cycle now and then (a replan on a busy machine) is news, many are a warning.
             vehicle.note(
-                if self.since_report >= 5 { 4 } else { 6 },
+                if new >= 5 { 4 } else { 6 },
                 &format!(
-                    "Control: {} cycles over {} ms (worst {:.0} ms, {} in all); those commands went out late",
-                    self.since_report,
-                    self.period.as_millis(),
-                    self.worst.as_secs_f64() * 1e3,
-                    self.total
+                    "Control: {new} cycles over {} ms ({} ticks skipped; longest cycle {:.0} ms, \
+                     {} in all); those commands went out late",
+                    c.period.as_millis(),
+                    c.skipped - self.skipped,
+                    c.busy_max.as_secs_f64() * 1e3,
+                    c.overruns
                 ),
             );
-            self.since_report = 0;
-            self.worst = Duration::ZERO;
+            self.reported = c.overruns;
+            self.skipped = c.skipped;
             self.last_report = Some(now);
         }
     }
@@ -606,20 +640,20 @@ fn unix_us() -> u64 {
         .map_or(0, |d| d.as_micros() as u64)
 }
 
-fn spawn_udp_reader(i: usize, s: Arc<UdpSocket>, tx: mpsc::Sender<Input>) {
+/// Reads datagrams into the input queue; one that finds it full is dropped and counted in
+/// `drops` (waiting would only move the drop into the kernel's socket buffer, uncounted).
+fn spawn_udp_reader(i: usize, s: Arc<UdpSocket>, tx: mpsc::Sender<Input>, drops: Arc<AtomicU64>) {
     tokio::spawn(async move {
         let mut buf = vec![0u8; 65_536];
         loop {
             match s.recv_from(&mut buf).await {
-                Ok((n, peer)) => {
-                    if tx
-                        .send(Input::Datagram(i, peer, buf[..n].to_vec()))
-                        .await
-                        .is_err()
-                    {
-                        break;
+                Ok((n, peer)) => match tx.try_send(Input::Datagram(i, peer, buf[..n].to_vec())) {
+                    Ok(()) => {}
+                    Err(mpsc::error::TrySendError::Full(_)) => {
+                        drops.fetch_add(1, Ordering::Relaxed);
                     }
-                }
+                    Err(mpsc::error::TrySendError::Closed(_)) => break,
+                },
                 // ICMP port unreachable of a udpout peer that is not up yet: keep going.
                 Err(_) => tokio::time::sleep(Duration::from_millis(10)).await,
             }
@@ -630,7 +664,7 @@ fn spawn_udp_reader(i: usize, s: Arc<UdpSocket>, tx: mpsc::Sender<Input>) {
 async fn accept_tcp(l: TcpListener, tx: mpsc::Sender<Input>) {
     while let Ok((stream, peer)) = l.accept().await {
         let (mut rd, mut wr) = stream.into_split();
-        let (wtx, mut wrx) = mpsc::channel::<Vec<u8>>(512);
+        let (wtx, mut wrx) = mpsc::channel::<Vec<u8>>(TCP_WRITE_QUEUE);
         if tx.send(Input::TcpOpen(peer, wtx)).await.is_err() {
             return;
         }

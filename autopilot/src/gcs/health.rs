@@ -1,0 +1,164 @@
+//! How the daemon reports its own health over MAVLink: the control cycle's timing and every
+//! frame it dropped, as numbers a ground station (or a test) reads without a debugger.
+//!
+//! The choice follows what ArduPilot and PX4 already send, so QGroundControl shows it:
+//! - **SYS_STATUS** (1 Hz): `load` is the control cycle's busy time over its period in d%
+//!   (MAVLink: "maximum usage in percent of the mainloop time", 1000 = all of it; PX4 puts its
+//!   CPU load there, ArduPilot its scheduler's load average). `drop_rate_comm` / `errors_comm`
+//!   are the decoder's dropped frames. The four autopilot-specific `errors_count1..4` (ArduPilot
+//!   uses them for its own internal error counters) are, saturating at 65 535:
+//!   1 control-cycle overruns, 2 control ticks skipped, 3 inbound datagrams dropped at the full
+//!   input queue, 4 outbound frames not sent (socket full or a TCP peer's queue full).
+//! - **NAMED_VALUE_FLOAT / NAMED_VALUE_INT** (1 Hz each; QGC's MAVLink Inspector plots them,
+//!   ArduPilot scripts and PX4's `debug` module use them the same way) for numbers SYS_STATUS
+//!   has no field for, or would saturate: see [`FLOAT_NAMES`] and [`INT_NAMES`]. Times are in
+//!   milliseconds there (the name says so), since start of the daemon.
+//!
+//! STATUSTEXT still says in words when cycles overrun; it is not where the numbers are.
+
+use super::cycle::CycleReport;
+use super::frame::DecodeStats;
+use mav_dialect::saucer::*;
+use std::time::Duration;
+
+/// Drops the shell counts on its queues and sockets (nothing is dropped silently).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct QueueDrops {
+    /// Datagrams received but dropped because the bounded input queue was full.
+    pub rx_queue: u64,
+    /// Outbound frames not sent: a UDP send that failed (socket buffer full, peer gone) or a
+    /// TCP peer's bounded write queue full.
+    pub tx: u64,
+}
+
+/// The NAMED_VALUE_FLOAT names, in the order [`named_floats`] sends them: control-cycle start
+/// jitter p50, p99 and max, and the longest cycle, all in ms since start.
+pub const FLOAT_NAMES: [&str; 4] = ["LOOP_P50MS", "LOOP_P99MS", "LOOP_MAXMS", "LOOP_RUNMS"];
+
+/// The NAMED_VALUE_INT names, in the order [`named_ints`] sends them: control cycles run,
+/// overruns, ticks skipped; frames decoded, frames dropped by the decoder, datagrams dropped at
+/// the input queue, outbound frames not sent. Saturate at `i32::MAX`.
+pub const INT_NAMES: [&str; 7] = [
+    "LOOP_N",
+    "LOOP_OVER",
+    "LOOP_SKIP",
+    "RX_FRAMES",
+    "RX_BAD",
+    "RX_QDROP",
+    "TX_DROP",
+];
+
+fn ms(now: Duration) -> u32 {
+    u32::try_from(now.as_millis()).unwrap_or(u32::MAX)
+}
+
+fn millis(d: Duration) -> f32 {
+    (d.as_secs_f64() * 1e3) as f32
+}
+
+/// The NAMED_VALUE_FLOATs of [`FLOAT_NAMES`].
+#[must_use]
+pub fn named_floats(c: &CycleReport, now: Duration) -> Vec<MavMessage> {
+    let values = [c.jitter_p50, c.jitter_p99, c.jitter_max, c.busy_max];
+    FLOAT_NAMES
+        .iter()
+        .zip(values)
+        .map(|(name, v)| {
+            MavMessage::NAMED_VALUE_FLOAT(NAMED_VALUE_FLOAT_DATA {
+                time_boot_ms: ms(now),
+                value: millis(v),
+                name: (*name).into(),
+            })
+        })
+        .collect()
+}
+
+/// The NAMED_VALUE_INTs of [`INT_NAMES`].
+#[must_use]
+pub fn named_ints(
+    c: &CycleReport,
+    d: &DecodeStats,
+    q: &QueueDrops,
+    now: Duration,
+) -> Vec<MavMessage> {
+    let values = [
+        c.cycles, c.overruns, c.skipped, d.frames, d.dropped, q.rx_queue, q.tx,
+    ];
+    INT_NAMES
+        .iter()
+        .zip(values)
+        .map(|(name, v)| {
+            MavMessage::NAMED_VALUE_INT(NAMED_VALUE_INT_DATA {
+                time_boot_ms: ms(now),
+                value: i32::try_from(v).unwrap_or(i32::MAX),
+                name: (*name).into(),
+            })
+        })
+        .collect()
+}
+
+/// SYS_STATUS's `errors_count1..4` as the module docs list them.
+#[must_use]
+pub fn error_counts(c: &CycleReport, q: &QueueDrops) -> [u16; 4] {
+    [c.overruns, c.skipped, q.rx_queue, q.tx].map(|v| u16::try_from(v).unwrap_or(u16::MAX))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gcs::frame::{decode_datagram, encode, Outbound};
+
+    fn report() -> CycleReport {
+        CycleReport {
+            period: Duration::from_millis(20),
+            cycles: 5_000_000_000,
+            overruns: 3,
+            skipped: 70_000,
+            jitter_p50: Duration::from_micros(250),
+            jitter_p99: Duration::from_micros(1500),
+            jitter_max: Duration::from_millis(4),
+            busy_max: Duration::from_micros(800),
+            load_permille: 40,
+        }
+    }
+
+    #[test]
+    fn names_fit_and_values_are_in_ms() {
+        for n in FLOAT_NAMES.iter().chain(&INT_NAMES) {
+            assert!(n.len() <= 10, "{n} longer than NAMED_VALUE's 10 chars");
+        }
+        let f = named_floats(&report(), Duration::from_millis(1234));
+        let MavMessage::NAMED_VALUE_FLOAT(p99) = &f[1] else {
+            panic!("{f:?}")
+        };
+        assert_eq!(p99.name.to_str().unwrap(), "LOOP_P99MS");
+        assert!((p99.value - 1.5).abs() < 1e-6, "{} ms (1.5 ms)", p99.value);
+        assert_eq!(p99.time_boot_ms, 1234);
+    }
+
+    #[test]
+    fn counters_saturate_and_round_trip() {
+        let d = DecodeStats {
+            frames: 10,
+            dropped: 2,
+            junk_bytes: 9,
+        };
+        let q = QueueDrops { rx_queue: 7, tx: 1 };
+        let ints = named_ints(&report(), &d, &q, Duration::ZERO);
+        assert_eq!(ints.len(), INT_NAMES.len());
+        let mut stats = DecodeStats::default();
+        let back: Vec<(String, i32)> = ints
+            .into_iter()
+            .flat_map(|m| decode_datagram(&encode(&Outbound::Message(m), 1, 1, 0), &mut stats))
+            .filter_map(|f| match f.message {
+                Some(MavMessage::NAMED_VALUE_INT(v)) => {
+                    Some((v.name.to_str().unwrap().to_owned(), v.value))
+                }
+                _ => None,
+            })
+            .collect();
+        assert_eq!(back[0], ("LOOP_N".to_owned(), i32::MAX));
+        assert_eq!(back[5], ("RX_QDROP".to_owned(), 7));
+        assert_eq!(error_counts(&report(), &q), [3, u16::MAX, 7, 1]);
+    }
+}
