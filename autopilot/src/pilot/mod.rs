@@ -10,6 +10,7 @@
 //! → allocation ([`crate::allocation`]). It decides nothing those cores decide; what is its own is the order,
 //! the rates and the bookkeeping of the mission ([`Task`]s).
 
+pub mod approach;
 mod cycle;
 mod explore;
 pub mod io;

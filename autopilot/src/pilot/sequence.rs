@@ -9,6 +9,7 @@
 //! approach that drifts backs out to the staging pose and tries again (3 times), then aborts.
 //! (Stands in for `crate::sequencer` of issue 4 until it lands.)
 
+use super::approach::{choose_staging, ApproachParams};
 use super::explore::Frontiers;
 use super::io::{Activity, Event};
 use super::navigation::Navigation;
@@ -23,8 +24,11 @@ use crate::time::Instant;
 /// Docking and path-following parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DockParams {
-    /// Distance of the staging pose behind the berth, along the dock heading [m].
+    /// Preferred distance of the staging pose behind the berth, along the dock heading [m]
+    /// (shorter or longer when the hull does not fit there, see `approach`).
     pub staging_m: f64,
+    /// How the staging distance is chosen and checked for hull clearance.
+    pub approach: ApproachParams,
     /// Speed of the setpoint on the final approach [m/s].
     pub final_speed_mps: f64,
     /// Speed of the setpoint on take-off [m/s].
@@ -53,6 +57,7 @@ impl Default for DockParams {
     fn default() -> Self {
         Self {
             staging_m: 1.2,
+            approach: ApproachParams::default(),
             final_speed_mps: 0.1,
             takeoff_speed_mps: 0.15,
             settle_position_m: 0.03,
@@ -123,6 +128,8 @@ pub struct Sequencer {
     tries: u32,
     no_path_since: Option<Instant>,
     hold_at: Option<PoseNed>,
+    /// The last staging pose chosen: (map revision, berth, staging pose).
+    staging_cache: Option<(u64, PoseNed, PoseNed)>,
 }
 
 /// What the sequencer asks of the controller this cycle.
@@ -149,6 +156,7 @@ impl Sequencer {
             tries: 0,
             no_path_since: None,
             hold_at: None,
+            staging_cache: None,
         }
     }
 
@@ -278,12 +286,17 @@ impl Sequencer {
                 }
             }
             Phase::Transit { to, heading, dock } => {
-                // A side dock resolves its heading once the quay is in the map.
-                let (to, heading, dock) = match (dock, self.tasks.get(self.index)) {
+                // A side dock resolves its heading once the quay is in the map; the staging
+                // pose follows the map as it fills (checked for hull clearance).
+                let (to, heading, dock) = match (dock, self.tasks.get(self.index).copied()) {
+                    (Some((b, _)), Some(Task::Dock { .. })) => {
+                        let s = self.staging(nav, b);
+                        (PointNed::new(s.x_m, s.y_m), Some(b.psi_rad), Some((b, s)))
+                    }
                     (None, Some(Task::Dock { x_m, y_m, attitude })) => {
-                        match self.berth_pose(nav, *x_m, *y_m, *attitude) {
+                        match self.berth_pose(nav, x_m, y_m, attitude) {
                             Some(b) => {
-                                let s = staging(b, p.staging_m);
+                                let s = self.staging(nav, b);
                                 (PointNed::new(s.x_m, s.y_m), Some(b.psi_rad), Some((b, s)))
                             }
                             None => (to, heading, None),
@@ -591,7 +604,7 @@ impl Sequencer {
             },
             Task::Dock { x_m, y_m, attitude } => match self.berth_pose(nav, x_m, y_m, attitude) {
                 Some(b) => {
-                    let s = staging(b, self.params.staging_m);
+                    let s = self.staging(nav, b);
                     Phase::Transit {
                         to: PointNed::new(s.x_m, s.y_m),
                         heading: Some(b.psi_rad),
@@ -629,6 +642,25 @@ impl Sequencer {
         if !matches!(task, Task::Hold { .. }) {
             self.hold_at = None;
         }
+    }
+
+    /// The staging pose of `berth` on the current map (recomputed when the map changed).
+    fn staging(&mut self, nav: &Navigation, berth: PoseNed) -> PoseNed {
+        let rev = nav.map().revision();
+        if let Some((r, b, s)) = self.staging_cache {
+            if r == rev && b == berth {
+                return s;
+            }
+        }
+        let s = choose_staging(
+            nav.map(),
+            berth,
+            self.params.staging_m,
+            &self.params.approach,
+        )
+        .pose;
+        self.staging_cache = Some((rev, berth, s));
+        s
     }
 
     /// The berth pose of a dock: its heading, or for a side the heading that puts that side
@@ -692,12 +724,6 @@ fn cross_track_m(a: PoseNed, b: PoseNed, p: PoseNed) -> f64 {
         return a.distance_m(p);
     }
     ((p.x_m - a.x_m) * dy - (p.y_m - a.y_m) * dx).abs() / len
-}
-
-/// The staging pose `d` behind `berth` along its heading.
-fn staging(berth: PoseNed, d: f64) -> PoseNed {
-    let (s, c) = berth.psi_rad.sin_cos();
-    PoseNed::new(berth.x_m - d * c, berth.y_m - d * s, berth.psi_rad)
 }
 
 /// The pose `s` metres from `a` toward `b` (b's heading), `b` itself once past it.

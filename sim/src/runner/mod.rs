@@ -206,11 +206,22 @@ pub fn run(s: &Scenario, progress: &mut dyn FnMut(&Progress<'_>)) -> Result<RunO
         let t0 = std::time::Instant::now();
         let out = pilot.step(now, &inputs);
         m.cycle_cpu_us.push(t0.elapsed().as_secs_f64() * 1e6);
+        let contacts_before = boat.contacts();
         for _ in 0..PHYSICS_PER_CYCLE {
             boat.step(&out.command);
             m.add_pose(boat.pose());
         }
         let t_s = boat.time().as_secs_f64();
+        if boat.contacts() > contacts_before {
+            let p = boat.pose();
+            events_log.push(format!(
+                "t={t_s:.2} contact at ({:.2}, {:.2}) m, {:.1}°, while {}",
+                p.x_m,
+                p.y_m,
+                p.psi_rad.to_degrees(),
+                format!("{:?}", out.telemetry.activity).to_lowercase()
+            ));
+        }
         if cycle % CLEARANCE_EVERY == 0 {
             let p = boat.pose();
             let d =

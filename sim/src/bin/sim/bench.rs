@@ -40,6 +40,10 @@ pub struct Args {
     /// Folder for bench.json and bench.png.
     #[arg(long, default_value = "bench-report")]
     out: PathBuf,
+    /// Also write each run's report folder (report.json and its figures) into
+    /// `DIR/<mode>/<scenario>` (for finding out why runs fail).
+    #[arg(long, value_name = "DIR")]
+    runs: Option<PathBuf>,
 }
 
 fn map_sources(spec: &str) -> anyhow::Result<Vec<MapSource>> {
@@ -192,8 +196,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(s) = jobs.get(i) else { break };
                 let r = runner::run(s, &mut |_| {})
-                    .map(|o| o.report)
-                    .map_err(|e| e.to_string());
+                    .map_err(|e| e.to_string())
+                    .and_then(|o| {
+                        if let Some(dir) = &args.runs {
+                            let d = dir.join(s.mode.name()).join(&s.name);
+                            o.write(&d)
+                                .map_err(|e| format!("writing {}: {e}", d.display()))?;
+                        }
+                        Ok(o.report)
+                    });
                 if let Ok(rep) = &r {
                     eprintln!(
                         "  {:<12} mode {:<5} {:?}{}",
