@@ -51,6 +51,13 @@ pub struct GroundStation {
     seq: u8,
     /// Target system (learned from the first HEARTBEAT).
     pub target: u8,
+    /// MAVLink 2 signing by the `mavlink` crate's own implementation (an independent peer of
+    /// the daemon's): every frame sent is signed, every frame received is checked.
+    signing: Option<mavlink_core::SigningData>,
+    /// Received frames that passed / failed the signing check (while signing is set).
+    pub signature_counts: (u64, u64),
+    /// The bytes of the last datagram sent (to replay it).
+    pub last_sent: Vec<u8>,
 }
 
 impl GroundStation {
@@ -69,7 +76,64 @@ impl GroundStation {
             stats: DecodeStats::default(),
             seq: 0,
             target: 1,
+            signing: None,
+            signature_counts: (0, 0),
+            last_sent: Vec::new(),
         })
+    }
+
+    /// Signs everything sent from now on with `key` on `link_id` and checks every frame
+    /// received (`None`: back to unsigned).
+    pub fn set_signing(&mut self, key: Option<[u8; 32]>, link_id: u8) {
+        self.signing = key.map(|k| {
+            mavlink_core::SigningData::from_config(mavlink_core::SigningConfig::new(
+                k, link_id, true, false,
+            ))
+        });
+        self.signature_counts = (0, 0);
+    }
+
+    /// `o` as a frame signed by the `mavlink` crate.
+    fn signed_frame(
+        signing: &mavlink_core::SigningData,
+        o: &Outbound,
+        seq: u8,
+    ) -> anyhow::Result<Vec<u8>> {
+        use mavlink_core::{MAVLinkV2MessageRaw, MavHeader, MavlinkVersion, Message as _};
+        let msg = match o {
+            Outbound::Message(m) => m.clone(),
+            Outbound::Raw { msg_id, payload } => {
+                MavMessage::parse(MavlinkVersion::V2, *msg_id, payload).with_context(|| {
+                    format!("message {msg_id} cannot be signed: it does not parse")
+                })?
+            }
+        };
+        let mut raw = MAVLinkV2MessageRaw::new();
+        let header = MavHeader {
+            system_id: SYSTEM.into(),
+            component_id: COMPONENT,
+            sequence: seq,
+        };
+        raw.serialize_message_for_signing(header, &msg);
+        signing.sign_message(&mut raw);
+        Ok(raw.raw_bytes().to_vec())
+    }
+
+    /// Checks a received frame's signature with the `mavlink` crate.
+    fn check_signature(&mut self, bytes: &[u8]) {
+        let Some(signing) = &self.signing else {
+            return;
+        };
+        let mut raw = mavlink_core::MAVLinkV2MessageRaw::new();
+        let ok = bytes.len() <= raw.as_mut_slice().len() && {
+            raw.as_mut_slice()[..bytes.len()].copy_from_slice(bytes);
+            signing.verify_signature(&raw)
+        };
+        if ok {
+            self.signature_counts.0 += 1;
+        } else {
+            self.signature_counts.1 += 1;
+        }
     }
 
     /// Our port.
@@ -97,6 +161,7 @@ impl GroundStation {
     pub fn send_bytes(&mut self, bytes: &[u8]) -> anyhow::Result<()> {
         let to = self.vehicle.context("no vehicle address yet")?;
         self.socket.send_to(bytes, to)?;
+        self.last_sent = bytes.to_vec();
         Ok(())
     }
 
@@ -129,7 +194,10 @@ impl GroundStation {
     /// # Errors
     /// As [`GroundStation::send_bytes`].
     pub fn send_out(&mut self, o: &Outbound) -> anyhow::Result<()> {
-        let bytes = frame::encode(o, SYSTEM, COMPONENT, self.seq);
+        let bytes = match &self.signing {
+            Some(signing) => Self::signed_frame(signing, o, self.seq)?,
+            None => frame::encode(o, SYSTEM, COMPONENT, self.seq),
+        };
         self.seq = self.seq.wrapping_add(1);
         self.send_bytes(&bytes)
     }
@@ -155,6 +223,7 @@ impl GroundStation {
         // Follow the latest sender: a restarted udpout daemon has a new port.
         self.vehicle = Some(from);
         for f in frame::decode_datagram(&buf[..n], &mut self.stats) {
+            self.check_signature(&f.bytes);
             self.pending.push_back(self.log.len());
             self.log.push(Received {
                 at: Instant::now(),

@@ -10,6 +10,7 @@ use super::failsafe::{Action as FsAction, Failsafes, Settings as FsSettings};
 use super::frame::{DecodeStats, Frame, Outbound};
 use super::modes::Mode;
 use super::params::{ParamDef, ParamError, Params};
+use super::signing_link::{Admission, LinkSigning};
 use super::streams::{id, Streams};
 use super::telemetry::{self as tm, Origin};
 use super::tiles::{TileSource, TileSync};
@@ -96,6 +97,13 @@ pub const PARAMS: &[ParamDef] = &[
         "how far a side dock's quay may be [m]",
     ),
     ParamDef::new(
+        "SIGN_TLM_OPEN",
+        1.0,
+        0.0,
+        1.0,
+        "with a signing key: 1 sends telemetry to every peer, 0 only to peers that sent a signed frame",
+    ),
+    ParamDef::new(
         "FS_GCS_ENABLE",
         1.0,
         0.0,
@@ -160,6 +168,8 @@ pub struct Persist {
     pub params: Option<String>,
     /// The plans, if one changed.
     pub plans: Option<Plans>,
+    /// The signing state file's text, if the key changed.
+    pub signing: Option<String>,
 }
 
 /// Counters the link reports (nothing is dropped silently).
@@ -207,6 +217,7 @@ pub struct Gcs {
     text_id: u16,
     pub(super) persist: Persist,
     failsafes: Failsafes,
+    pub(super) signing: LinkSigning,
     /// Counters.
     pub stats: LinkStats,
 }
@@ -236,6 +247,7 @@ impl Gcs {
             text_id: 0,
             persist: Persist::default(),
             failsafes: Failsafes::default(),
+            signing: LinkSigning::default(),
             stats: LinkStats::default(),
         })
     }
@@ -302,6 +314,21 @@ impl Gcs {
 
     /// Handles one received frame at `now`.
     pub fn handle(&mut self, f: &Frame, now: Duration, ctx: &mut Context<'_>) -> Vec<Outbound> {
+        self.handle_frame(f, now, ctx).1
+    }
+
+    /// Handles one received frame at `now` and says whether signing admitted it (the shell
+    /// marks peers that sent a signed frame; see [`super::signing_link`]).
+    pub fn handle_frame(
+        &mut self,
+        f: &Frame,
+        now: Duration,
+        ctx: &mut Context<'_>,
+    ) -> (Admission, Vec<Outbound>) {
+        let admission = self.admit(f, now);
+        if !admission.admitted() {
+            return (admission, std::mem::take(&mut self.out));
+        }
         let from = Peer {
             system: u8::try_from(f.header.system_id).unwrap_or(u8::MAX),
             component: f.header.component_id,
@@ -334,7 +361,7 @@ impl Gcs {
             self.message(m, now, ctx);
         }
         self.after(now, ctx);
-        std::mem::take(&mut self.out)
+        (admission, std::mem::take(&mut self.out))
     }
 
     /// Failsafe settings from the parameters.

@@ -16,6 +16,8 @@
 //! - [`vehicle`]: the seam to the autopilot core loop ([`Vehicle`], [`VehicleState`],
 //!   [`VehicleCommand`]) and the stand-in [`HoldVehicle`].
 //! - [`terrain_query`]: `mission::MapQuery` over the static terrain (stand-in for the planner).
+//! - [`signing`], [`signing_link`]: MAVLink 2 signing (the pure core, and the link's policy,
+//!   SETUP_SIGNING and the key file).
 //! - [`tlog`]: the `.tlog` format.
 //!
 //! ```
@@ -44,6 +46,8 @@ pub mod params;
 pub mod pose_in;
 pub mod raw;
 mod requests;
+pub mod signing;
+pub mod signing_link;
 pub mod streams;
 pub mod telemetry;
 pub mod terrain_query;

@@ -7,6 +7,7 @@
 
 use anyhow::{bail, Context as _};
 use autopilot::gcs::cycle::CycleTiming;
+use autopilot::gcs::signing_link::Admission;
 use autopilot::gcs::{frame, tiles::OccupancyTiles, tlog, Context, Gcs, Params, PARAMS};
 use autopilot::lidar::LidarMount;
 use autopilot::map::OccupancyMap;
@@ -111,9 +112,33 @@ enum Input {
 
 struct Udp {
     socket: Arc<UdpSocket>,
-    /// Every peer that has sent to us (and the udpout target), with when it was last heard.
-    peers: HashMap<SocketAddr, tokio::time::Instant>,
+    /// Every peer that has sent to us, with when it was last heard.
+    peers: HashMap<SocketAddr, PeerSeen>,
     fixed: Option<SocketAddr>,
+}
+
+/// A peer of a UDP endpoint.
+#[derive(Debug, Clone, Copy)]
+struct PeerSeen {
+    /// When it was last heard.
+    at: tokio::time::Instant,
+    /// It sent a frame signed with our key (telemetry to the others is SIGN_TLM_OPEN's choice).
+    signed: bool,
+}
+
+/// A TCP client.
+struct TcpPeer {
+    decoder: frame::StreamDecoder,
+    writer: mpsc::Sender<Vec<u8>>,
+    signed: bool,
+}
+
+/// The state files in the state directory.
+struct StateFiles {
+    params: PathBuf,
+    plans: PathBuf,
+    /// The MAVLink 2 signing key and clock (owner-only permissions).
+    signing: PathBuf,
 }
 
 /// Peers silent for longer than this stop getting telemetry.
@@ -121,11 +146,19 @@ const PEER_TIMEOUT: Duration = Duration::from_secs(60);
 /// At most this many peers per UDP endpoint.
 const MAX_PEERS: usize = 64;
 
-/// Writes `bytes` to `path` atomically: a temporary file, fsync, rename.
-fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+/// Writes `bytes` to `path` atomically: a temporary file, fsync, rename. A `private` file is
+/// readable by its owner only (the signing key).
+fn write_atomic(path: &Path, bytes: &[u8], private: bool) -> std::io::Result<()> {
     let tmp = path.with_extension("tmp");
     {
-        let mut f = std::fs::File::create(&tmp)?;
+        let mut options = std::fs::OpenOptions::new();
+        options.write(true).create(true).truncate(true);
+        if private {
+            // A left-over temporary file would keep its old permissions.
+            let _ = std::fs::remove_file(&tmp);
+            std::os::unix::fs::OpenOptionsExt::mode(&mut options, 0o600);
+        }
+        let mut f = options.open(&tmp)?;
         std::io::Write::write_all(&mut f, bytes)?;
         f.sync_all()?;
     }
@@ -237,11 +270,16 @@ pub fn start(args: Args, stop: Arc<Notify>) -> anyhow::Result<ExitCode> {
         None => mission::Plans::default(),
     };
     let start = bundled(&map_name).map(|b| b.info.start).unwrap_or_default();
-    let gcs = Gcs::new(
+    let mut gcs = Gcs::new(
         params,
         plans.clone(),
         mission::PointNed::new(start.x_m, start.y_m),
     )?;
+    let signing_path = state_dir.join("signing.json");
+    if let Some(text) = read_state(&signing_path)? {
+        gcs.load_signing(&text)
+            .with_context(|| signing_path.display().to_string())?;
+    }
     let vessel = VesselParams::default();
     let pilot = Pilot::new(PilotConfig::new(
         *map.geometry(),
@@ -282,8 +320,11 @@ pub fn start(args: Args, stop: Arc<Notify>) -> anyhow::Result<ExitCode> {
         io,
         map,
         tlog_file,
-        params_path,
-        plans_path,
+        StateFiles {
+            params: params_path,
+            plans: plans_path,
+            signing: signing_path,
+        },
         stop,
     ))?;
     Ok(ExitCode::SUCCESS)
@@ -316,8 +357,7 @@ async fn serve(
     io: Io,
     map: TerrainGrid,
     tlog_file: Option<std::fs::File>,
-    params_path: PathBuf,
-    plans_path: PathBuf,
+    files: StateFiles,
     stop: Arc<Notify>,
 ) -> anyhow::Result<()> {
     let (tx, mut rx) = mpsc::channel::<Input>(INPUT_QUEUE);
@@ -366,8 +406,7 @@ async fn serve(
     }
     drop(tx);
     let mut tlog = tlog_file.map(std::io::BufWriter::new);
-    let mut tcp: HashMap<SocketAddr, (frame::StreamDecoder, mpsc::Sender<Vec<u8>>)> =
-        HashMap::new();
+    let mut tcp: HashMap<SocketAddr, TcpPeer> = HashMap::new();
     let mut udp_stats = frame::DecodeStats::default();
     // Mission items are validated against the chart (the map file): a berth the boat has not
     // mapped yet is still accepted. Tiles are the pilot's live map.
@@ -401,6 +440,8 @@ async fn serve(
         let now = t0.elapsed();
         let deadline = t0 + gcs.poll_at(now);
         let mut received = Vec::new();
+        // Who sent `received`: a UDP endpoint's peer or a TCP client.
+        let mut sender: Option<(Option<usize>, SocketAddr)> = None;
         let mut cycle = None;
         tokio::select! {
             // The control tick first: under a flood of input it must not wait its turn behind
@@ -410,18 +451,25 @@ async fn serve(
             input = rx.recv() => match input {
                 Some(Input::Datagram(i, peer, data)) => {
                     if let Some(u) = udps.get_mut(i) {
-                        if u.peers.len() < MAX_PEERS || u.peers.contains_key(&peer) {
-                            u.peers.insert(peer, tokio::time::Instant::now());
+                        let at = tokio::time::Instant::now();
+                        if let Some(p) = u.peers.get_mut(&peer) {
+                            p.at = at;
+                        } else if u.peers.len() < MAX_PEERS {
+                            u.peers.insert(peer, PeerSeen { at, signed: false });
                         }
                     }
                     received = frame::decode_datagram(&data, &mut udp_stats);
+                    sender = Some((Some(i), peer));
                 }
                 Some(Input::Stream(peer, data)) => {
-                    if let Some((dec, _)) = tcp.get_mut(&peer) {
-                        received = dec.push(&data);
+                    if let Some(t) = tcp.get_mut(&peer) {
+                        received = t.decoder.push(&data);
                     }
+                    sender = Some((None, peer));
                 }
-                Some(Input::TcpOpen(peer, w)) => { tcp.insert(peer, (frame::StreamDecoder::default(), w)); }
+                Some(Input::TcpOpen(peer, w)) => {
+                    tcp.insert(peer, TcpPeer { decoder: frame::StreamDecoder::default(), writer: w, signed: false });
+                }
                 Some(Input::TcpClosed(peer)) => { tcp.remove(&peer); }
                 None => bail!("every transport closed"),
             },
@@ -463,18 +511,35 @@ async fn serve(
             tiles: Some(&tiles),
         };
         let mut out = Vec::new();
+        gcs.set_wall_clock(unix_us());
         for f in &received {
             if let Some(w) = tlog.as_mut() {
                 std::io::Write::write_all(w, &tlog::record(unix_us(), &f.bytes))?;
             }
-            out.extend(gcs.handle(f, now, &mut ctx));
+            let (admission, o) = gcs.handle_frame(f, now, &mut ctx);
+            out.extend(o);
+            if admission == Admission::Signed {
+                match sender {
+                    Some((Some(i), peer)) => {
+                        if let Some(p) = udps.get_mut(i).and_then(|u| u.peers.get_mut(&peer)) {
+                            p.signed = true;
+                        }
+                    }
+                    Some((None, peer)) => {
+                        if let Some(t) = tcp.get_mut(&peer) {
+                            t.signed = true;
+                        }
+                    }
+                    None => {}
+                }
+            }
         }
         out.extend(gcs.poll(now, &mut ctx));
         let mut decode = udp_stats;
-        for (d, _) in tcp.values() {
-            decode.frames += d.stats.frames;
-            decode.dropped += d.stats.dropped;
-            decode.junk_bytes += d.stats.junk_bytes;
+        for t in tcp.values() {
+            decode.frames += t.decoder.stats.frames;
+            decode.dropped += t.decoder.stats.dropped;
+            decode.junk_bytes += t.decoder.stats.junk_bytes;
         }
         gcs.stats.decode = decode;
         gcs.stats.queues = autopilot::gcs::health::QueueDrops {
@@ -483,34 +548,45 @@ async fn serve(
         };
         // On disk before anything goes out: a MISSION_ACK or a PARAM_VALUE echo tells the
         // ground station the change is stored, so a crash just after it must not lose it.
-        persist(&mut gcs, &params_path, &plans_path)?;
+        persist(&mut gcs, &files)?;
         let sys = gcs.system_id();
+        // With a signing key, peers that never sent a signed frame get telemetry only if
+        // SIGN_TLM_OPEN says so (a configured udpout target always does).
+        let open =
+            !gcs.signing().enabled() || gcs.params().get("SIGN_TLM_OPEN").is_none_or(|v| v >= 0.5);
         for o in &out {
-            let bytes = frame::encode(o, sys, autopilot::gcs::COMPONENT_ID, seq);
+            let bytes = gcs.sign_outgoing(frame::encode(o, sys, autopilot::gcs::COMPONENT_ID, seq));
             seq = seq.wrapping_add(1);
             if let Some(w) = tlog.as_mut() {
                 std::io::Write::write_all(w, &tlog::record(unix_us(), &bytes))?;
             }
             for u in &mut udps {
                 let cutoff = tokio::time::Instant::now().checked_sub(PEER_TIMEOUT);
-                u.peers.retain(|_, seen| cutoff.is_none_or(|c| *seen >= c));
-                let targets = u
-                    .fixed
-                    .into_iter()
-                    .chain(u.peers.keys().copied().filter(|p| Some(*p) != u.fixed));
+                u.peers.retain(|_, p| cutoff.is_none_or(|c| p.at >= c));
+                let targets = u.fixed.into_iter().chain(
+                    u.peers
+                        .iter()
+                        .filter(|(a, p)| Some(**a) != u.fixed && (open || p.signed))
+                        .map(|(a, _)| *a),
+                );
                 for peer in targets.collect::<Vec<_>>() {
                     if u.socket.try_send_to(&bytes, peer).is_err() {
                         send_errors += 1;
                     }
                 }
             }
-            tcp.retain(|_, (_, w)| match w.try_send(bytes.clone()) {
-                Ok(()) => true,
-                Err(mpsc::error::TrySendError::Full(_)) => {
-                    send_errors += 1;
-                    true
+            tcp.retain(|_, t| {
+                if !(open || t.signed) {
+                    return true;
                 }
-                Err(mpsc::error::TrySendError::Closed(_)) => false,
+                match t.writer.try_send(bytes.clone()) {
+                    Ok(()) => true,
+                    Err(mpsc::error::TrySendError::Full(_)) => {
+                        send_errors += 1;
+                        true
+                    }
+                    Err(mpsc::error::TrySendError::Closed(_)) => false,
+                }
             });
         }
         if let Some(w) = tlog.as_mut() {
@@ -533,20 +609,32 @@ async fn serve(
         c.jitter_p99.as_secs_f64() * 1e3,
         c.jitter_max.as_secs_f64() * 1e3,
     );
+    if gcs.signing().enabled() || gcs.signing().stats.signed > 0 {
+        let g = gcs.signing().stats;
+        eprintln!(
+            "autopilot: signing: {} signed frames in; refused {} unsigned, {} MAVLink 1, {} wrongly signed, {} replayed, {} stale",
+            g.signed, g.unsigned, g.mavlink_v1, g.bad_signature, g.replayed, g.stale
+        );
+    }
     Ok(())
 }
 
-/// Writes what changed (parameters, plans) since the last call, each file atomically.
-fn persist(gcs: &mut Gcs, params_path: &Path, plans_path: &Path) -> anyhow::Result<()> {
+/// Writes what changed (parameters, plans, signing key) since the last call, each file
+/// atomically.
+fn persist(gcs: &mut Gcs, files: &StateFiles) -> anyhow::Result<()> {
     let p = gcs.take_persist();
     if let Some(text) = p.params {
-        write_atomic(params_path, text.as_bytes())
-            .with_context(|| params_path.display().to_string())?;
+        write_atomic(&files.params, text.as_bytes(), false)
+            .with_context(|| files.params.display().to_string())?;
     }
     if let Some(plans) = p.plans {
         let text = serde_json::to_string_pretty(&plans)?;
-        write_atomic(plans_path, text.as_bytes())
-            .with_context(|| plans_path.display().to_string())?;
+        write_atomic(&files.plans, text.as_bytes(), false)
+            .with_context(|| files.plans.display().to_string())?;
+    }
+    if let Some(text) = p.signing {
+        write_atomic(&files.signing, text.as_bytes(), true)
+            .with_context(|| files.signing.display().to_string())?;
     }
     Ok(())
 }
