@@ -1,9 +1,11 @@
 //! End-to-end test support: a test ground station that speaks like QGroundControl
 //! ([`GroundStation`]: QGC's connect sequence, mission upload and download in QGC's order, over
-//! UDP on loopback) and the daemon run in-process ([`daemon::Daemon`]).
+//! UDP on loopback), the daemon run in-process ([`daemon::Daemon`]) and the load harness
+//! ([`load`]: many stations flooding it).
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
 pub mod daemon;
+pub mod load;
 mod station;
 
 pub use station::{ConnectReport, GroundStation, Received};

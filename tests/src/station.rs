@@ -144,6 +144,16 @@ impl GroundStation {
         Ok(self.socket.local_addr()?.port())
     }
 
+    /// How long one receive waits (20 ms unless set): a station that must send at a steady
+    /// rate while it receives waits less.
+    ///
+    /// # Errors
+    /// A zero duration or a socket error.
+    pub fn set_read_timeout(&mut self, d: Duration) -> anyhow::Result<()> {
+        self.socket.set_read_timeout(Some(d))?;
+        Ok(())
+    }
+
     /// Sends to `addr` (for a `udpin` daemon before it has heard from us).
     pub fn set_vehicle(&mut self, addr: SocketAddr) {
         self.vehicle = Some(addr);
@@ -231,6 +241,12 @@ impl GroundStation {
             });
         }
         true
+    }
+
+    /// Receives one datagram into `buf` without decoding or logging it, waiting at most the
+    /// read timeout; its length if one arrived (a load test counts frames this cheaply).
+    pub fn receive_raw(&mut self, buf: &mut [u8]) -> Option<usize> {
+        self.socket.recv_from(buf).ok().map(|(n, _)| n)
     }
 
     /// Logs every datagram already queued on the socket without waiting, then forgets them all

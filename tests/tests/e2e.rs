@@ -224,7 +224,7 @@ fn set_message_interval_changes_measured_rate() {
 }
 
 #[test]
-fn malformed_frames_never_stop_the_heartbeat_and_are_counted() {
+fn malformed_frames_never_stop_the_heartbeat_or_the_control_loop_and_are_counted() {
     let (d, mut gs, _) = start("fuzz");
     gs.wait_heartbeat(Duration::from_secs(5)).unwrap();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
@@ -293,6 +293,35 @@ fn malformed_frames_never_stop_the_heartbeat_and_are_counted() {
         )
         .unwrap();
     assert!(errors >= 300, "dropped frames counted: {errors}");
+    // The control loop ran through it: LOOP_N (NAMED_VALUE_INT, 1 Hz) advanced at 50 Hz of the
+    // daemon's own time (± 2 % + 2 cycles), the ticks it missed counted in LOOP_SKIP.
+    let named = |name: &str| -> Vec<(i64, i64)> {
+        gs.log
+            .iter()
+            .filter_map(|r| match &r.frame.message {
+                Some(MavMessage::NAMED_VALUE_INT(v)) if v.name.to_str().unwrap_or("") == name => {
+                    Some((i64::from(v.value), i64::from(v.time_boot_ms)))
+                }
+                _ => None,
+            })
+            .collect()
+    };
+    let (loop_n, skips) = (named("LOOP_N"), named("LOOP_SKIP"));
+    let ((n0, t0), (n1, t1)) = (loop_n[0], loop_n[loop_n.len() - 1]);
+    let skipped = skips[skips.len() - 1].0 - skips[0].0;
+    let expected = (t1 - t0) as f64 * 50.0 / 1000.0;
+    assert!(
+        expected >= 100.0,
+        "{} ms between the first and last report",
+        t1 - t0
+    );
+    let ran = (n1 - n0 + skipped) as f64;
+    assert!(
+        (ran - expected).abs() <= 0.02 * expected + 2.0,
+        "{} cycles + {skipped} skipped in {} ms (50 Hz ± 2 % + 2)",
+        n1 - n0,
+        t1 - t0
+    );
     d.stop().unwrap();
 }
 

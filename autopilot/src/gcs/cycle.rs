@@ -1,10 +1,16 @@
 //! Control-cycle timing as a pure tracker: the shell passes when each 50 Hz cycle was scheduled,
 //! when it started and when it finished (durations since its own epoch, no clock read here);
 //! [`CycleTiming`] keeps the start jitter in a fixed-bin [`Histogram`] (p50 / p99 / max since
-//! start), counts cycles, overruns and skipped ticks, and a load average. [`CycleReport`] is
-//! what the link reports (see [`super::health`] for the messages).
+//! start) and the last [`WINDOW`] cycles (p50 / p99 / max of a bounded ring), counts cycles,
+//! overruns and skipped ticks, and a load average. [`CycleReport`] is what the link reports
+//! (see [`super::health`] for the messages).
 
+use std::collections::VecDeque;
 use std::time::Duration;
+
+/// Cycles in the recent window (10 s at 50 Hz): a load test reads the jitter of the last
+/// seconds without the start-up in it.
+pub const WINDOW: usize = 500;
 
 /// Width of one histogram bin [µs].
 const BIN_US: u64 = 50;
@@ -96,6 +102,9 @@ pub struct CycleReport {
     pub jitter_p99: Duration,
     /// Start jitter: the largest.
     pub jitter_max: Duration,
+    /// Start jitter over the last [`WINDOW`] cycles: median, 99th percentile (the 5th largest
+    /// of 500) and the largest.
+    pub recent: [Duration; 3],
     /// The longest cycle (start to finish).
     pub busy_max: Duration,
     /// Load: busy time over the period, averaged over about a second, in ‰ (MAVLink
@@ -117,6 +126,8 @@ pub struct CycleTiming {
     last_scheduled: Option<Duration>,
     busy_max: Duration,
     load: f64,
+    /// Start jitter of the last [`WINDOW`] cycles [µs], oldest first.
+    window: VecDeque<u32>,
 }
 
 impl CycleTiming {
@@ -132,6 +143,7 @@ impl CycleTiming {
             last_scheduled: None,
             busy_max: Duration::ZERO,
             load: 0.0,
+            window: VecDeque::with_capacity(WINDOW),
         }
     }
 
@@ -139,7 +151,13 @@ impl CycleTiming {
     /// true when it overran (finished after the next cycle was due).
     pub fn record(&mut self, scheduled: Duration, started: Duration, finished: Duration) -> bool {
         self.cycles += 1;
-        self.jitter.add(started.saturating_sub(scheduled));
+        let jitter = started.saturating_sub(scheduled);
+        self.jitter.add(jitter);
+        if self.window.len() == WINDOW {
+            self.window.pop_front();
+        }
+        self.window
+            .push_back(u32::try_from(jitter.as_micros()).unwrap_or(u32::MAX));
         if let Some(last) = self.last_scheduled {
             let periods = scheduled.saturating_sub(last).as_secs_f64() / self.period.as_secs_f64();
             self.skipped += (periods.round() as u64).saturating_sub(1);
@@ -156,16 +174,28 @@ impl CycleTiming {
         late
     }
 
+    /// Cycles recorded.
+    #[must_use]
+    pub fn cycles(&self) -> u64 {
+        self.cycles
+    }
+
     /// The period.
     #[must_use]
     pub fn period(&self) -> Duration {
         self.period
     }
 
-    /// What the link reports.
+    /// What the link reports (sorts a copy of the window, 500 values).
     #[must_use]
     pub fn report(&self) -> CycleReport {
         let q = |q| self.jitter.quantile(q).unwrap_or_default();
+        let mut w: Vec<u32> = self.window.iter().copied().collect();
+        w.sort_unstable();
+        let rank = |q: f64| {
+            let k = ((q * w.len() as f64).ceil() as usize).clamp(1, w.len().max(1));
+            Duration::from_micros(w.get(k - 1).copied().map_or(0, u64::from))
+        };
         CycleReport {
             period: self.period,
             cycles: self.cycles,
@@ -174,6 +204,7 @@ impl CycleTiming {
             jitter_p50: q(0.5),
             jitter_p99: q(0.99),
             jitter_max: self.jitter.max(),
+            recent: [rank(0.5), rank(0.99), rank(1.0)],
             busy_max: self.busy_max,
             load_permille: (self.load * 1000.0).round().clamp(0.0, 65_535.0) as u16,
         }
@@ -235,6 +266,7 @@ mod tests {
         assert_eq!((r.cycles, r.overruns, r.skipped), (100, 0, 0));
         assert!(r.jitter_p99 <= us(350) && r.jitter_p99 >= us(300));
         assert_eq!(r.jitter_max, us(300));
+        assert_eq!(r.recent, [us(300); 3]);
         assert_eq!(r.busy_max, Duration::from_millis(2));
         // 2 ms of 20 ms = 100 ‰.
         assert_eq!(r.load_permille, 100);
@@ -256,6 +288,29 @@ mod tests {
         // The one late cycle is the p99 of three.
         assert_eq!(r.jitter_p99, us(5000));
         assert!(r.jitter_p50 <= us(150));
+    }
+
+    #[test]
+    fn the_window_forgets_the_start_up() {
+        let p = Duration::from_millis(20);
+        let mut t = CycleTiming::new(p);
+        assert_eq!(t.report().recent, [Duration::ZERO; 3]);
+        // 10 late cycles at start-up, then 1000 on time with jitter 1..=1000 µs... of which the
+        // window holds the last 500 (501..=1000 µs).
+        for k in 0..1010u32 {
+            let s = p * k;
+            let j = if k < 10 {
+                us(9000)
+            } else {
+                us(u64::from(k) - 9)
+            };
+            t.record(s, s + j, s + j + us(10));
+        }
+        let r = t.report();
+        assert_eq!(r.jitter_max, us(9000));
+        assert!(r.jitter_p99 >= us(990), "since start: {:?}", r.jitter_p99);
+        // p50 of 501..=1000 is the 250th: 750 µs; p99 the 495th: 995 µs; max 1000 µs.
+        assert_eq!(r.recent, [us(750), us(995), us(1000)]);
     }
 
     #[test]

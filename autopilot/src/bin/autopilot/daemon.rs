@@ -341,6 +341,50 @@ struct Io {
 /// The control cycle period (50 Hz, thesis sec. 3.3).
 const CONTROL_PERIOD: Duration = Duration::from_millis(20);
 
+/// Tokio's timer fires up to 1 ms late (millisecond wheel) plus the wake-up; the control
+/// cycle's timer is set this much early and the rest waited out on the CPU, so the cycle starts
+/// within microseconds of its schedule (at most this much spinning per cycle, 1.5 ms of 20).
+const CONTROL_EARLY: Duration = Duration::from_micros(1500);
+
+/// The control cycle's schedule: every `period` from the start; a cycle more than a period
+/// late skips the ticks it missed (the tracker counts them).
+struct Clock {
+    period: Duration,
+    early: Duration,
+    next: tokio::time::Instant,
+}
+
+impl Clock {
+    fn new(period: Duration) -> Self {
+        Self {
+            period,
+            early: CONTROL_EARLY.min(period / 4),
+            // The first cycle a period from now: set-up before the loop is not jitter.
+            next: tokio::time::Instant::now() + period,
+        }
+    }
+
+    /// When to wake the loop for the next cycle.
+    fn wake(&self) -> tokio::time::Instant {
+        self.next.checked_sub(self.early).unwrap_or(self.next)
+    }
+
+    /// Waits out the rest (spinning: a sleep would overshoot by up to a millisecond) and
+    /// returns the cycle's scheduled start; the next one is due a period later.
+    fn arrive(&mut self) -> tokio::time::Instant {
+        let scheduled = self.next;
+        while tokio::time::Instant::now() < scheduled {
+            std::hint::spin_loop();
+        }
+        self.next += self.period;
+        let now = tokio::time::Instant::now();
+        while self.next + self.period <= now {
+            self.next += self.period;
+        }
+        scheduled
+    }
+}
+
 /// Depth of the one queue between the transports and the loop (datagrams, TCP chunks). A UDP
 /// datagram that finds it full is dropped and counted (`RX_QDROP`); a TCP reader waits
 /// instead (the stream must not lose bytes; TCP's own flow control slows the peer).
@@ -432,10 +476,13 @@ async fn serve(
     let mut timing = CycleTiming::new(CONTROL_PERIOD.div_f64(io.speedup));
     let mut overruns = OverrunNotes::default();
     let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
-    let mut control = tokio::time::interval(CONTROL_PERIOD.div_f64(io.speedup));
-    control.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    // Registered once: `tokio::signal::ctrl_c()` in the select would register a new listener at
+    // every iteration, a thousand times a second under load.
+    let mut interrupt = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::interrupt())?;
+    let mut control = Clock::new(CONTROL_PERIOD.div_f64(io.speedup));
     let mut seq: u8 = 0;
     let mut send_errors: u64 = 0;
+    let (mut kernel_read, mut rx_kernel) = (None, 0);
     loop {
         let now = t0.elapsed();
         let deadline = t0 + gcs.poll_at(now);
@@ -447,7 +494,7 @@ async fn serve(
             // The control tick first: under a flood of input it must not wait its turn behind
             // datagrams (an iteration handles one datagram, so it waits at most one).
             biased;
-            scheduled = control.tick() => cycle = Some(scheduled),
+            () = tokio::time::sleep_until(control.wake()) => cycle = Some(control.arrive()),
             input = rx.recv() => match input {
                 Some(Input::Datagram(i, peer, data)) => {
                     if let Some(u) = udps.get_mut(i) {
@@ -474,7 +521,7 @@ async fn serve(
                 None => bail!("every transport closed"),
             },
             () = tokio::time::sleep_until(deadline) => {}
-            _ = tokio::signal::ctrl_c() => break,
+            _ = interrupt.recv() => break,
             _ = term.recv() => break,
             () = stop.notified() => break,
         }
@@ -497,6 +544,7 @@ async fn serve(
                 let _ = tx.send((cmd, vehicle.armed()));
             }
             timing.record(scheduled.saturating_duration_since(t0), began, t0.elapsed());
+            // Sorts the 500-cycle window, some µs: the counters stay exact at every report.
             gcs.stats.cycle = timing.report();
             overruns.note(&gcs.stats.cycle, now, &mut vehicle);
             let live = vehicle.pilot().navigation().map();
@@ -542,8 +590,13 @@ async fn serve(
             decode.junk_bytes += t.decoder.stats.junk_bytes;
         }
         gcs.stats.decode = decode;
+        if kernel_read.is_none_or(|t| now.saturating_sub(t) >= KERNEL_READ) {
+            kernel_read = Some(now);
+            rx_kernel = kernel_drops(&udps);
+        }
         gcs.stats.queues = autopilot::gcs::health::QueueDrops {
             rx_queue: rx_queue_drops.load(Ordering::Relaxed),
+            rx_kernel,
             tx: send_errors,
         };
         // On disk before anything goes out: a MISSION_ACK or a PARAM_VALUE echo tells the
@@ -593,7 +646,7 @@ async fn serve(
             std::io::Write::flush(w)?;
         }
     }
-    let c = gcs.stats.cycle;
+    let c = timing.report();
     eprintln!(
         "autopilot: stopped; frames {} dropped {} junk bytes {} input queue drops {} \
          frames not sent {send_errors}; control cycles {} overruns {} skipped {} \
@@ -679,6 +732,29 @@ impl OverrunNotes {
             self.last_report = Some(now);
         }
     }
+}
+
+/// How often the kernel's drop counts are read (the 1 Hz reports lag them by at most this).
+const KERNEL_READ: Duration = Duration::from_millis(250);
+
+/// What the kernel dropped at our UDP sockets' full receive buffers, summed (Linux; 0 where
+/// `/proc/net/udp` cannot be read). Read every [`KERNEL_READ`]: those drops happen before any
+/// queue of ours, so the shell cannot count them as they happen.
+fn kernel_drops(udps: &[Udp]) -> u64 {
+    let mut total = 0;
+    for (file, v6) in [("/proc/net/udp", false), ("/proc/net/udp6", true)] {
+        let Ok(text) = std::fs::read_to_string(file) else {
+            continue;
+        };
+        for u in udps {
+            if let Ok(a) = u.socket.local_addr() {
+                if a.is_ipv6() == v6 {
+                    total += autopilot::gcs::health::kernel_drops(&text, a.port()).unwrap_or(0);
+                }
+            }
+        }
+    }
+    total
 }
 
 /// Hands what the link threads reported since the last cycle to the vehicle.
