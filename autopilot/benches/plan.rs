@@ -11,7 +11,6 @@
 
 use autopilot::frames::PoseNed;
 use autopilot::map::{CellClass, CostMap, CostParams, MapParams, OccupancyMap, Reachable};
-use autopilot::plan::astar::GridAstar;
 use autopilot::plan::scen::{self, Verdict};
 use autopilot::plan::{Planner, PlannerParams, PointNed};
 use autopilot::sensors::{Beam, Scan};
@@ -101,14 +100,15 @@ fn movingai(name: &str, every: usize) {
     };
     let g = *grid.geometry();
     let pass: Vec<bool> = grid.cells().iter().map(|t| !t.blocks_hull()).collect();
-    let mut astar = GridAstar::new(g.rows, g.cols);
+    // The map is loaded into the search once, as `pass` is built once for pathfinding.
+    let mut solver = scen::Solver::new(&pass, g.cols, g.rows);
     let (mut ours, mut theirs) = (Vec::new(), Vec::new());
     let mut same = 0usize;
     let mut differ = 0usize;
     for e in entries.iter().step_by(every).filter(|e| e.optimal > 0.0) {
         let (s, t) = (e.start.1 * g.cols + e.start.0, e.goal.1 * g.cols + e.goal.0);
         let t0 = Instant::now();
-        let v = scen::solve(&mut astar, &pass, g.cols, g.rows, e);
+        let v = solver.solve(e);
         ours.push(t0.elapsed().as_secs_f64() * 1e6);
         let t1 = Instant::now();
         let other = pathfinding_len(&pass, g.cols, g.rows, s, t);
@@ -257,11 +257,22 @@ fn harbour(k: usize) {
 }
 
 fn main() {
-    // `cargo bench` passes `--bench`; nothing else to parse.
+    // `cargo bench` passes `--bench`; any other argument selects the sections whose name
+    // contains it (`cargo bench -p autopilot --bench plan -- harbour`).
+    let filters: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .collect();
+    let wanted = |name: &str| filters.is_empty() || filters.iter().any(|f| name.contains(f));
     println!("navigation benchmark (medians; machine load shows in `uptime`)");
-    movingai("brc997d", 1);
-    movingai("maze512-1-0", 20);
+    for (name, every) in [("brc997d", 1), ("maze512-1-0", 20)] {
+        if wanted(name) {
+            movingai(name, every);
+        }
+    }
     for k in [1, 2, 4] {
-        harbour(k);
+        if wanted(&format!("harbour{}", 256 * k)) {
+            harbour(k);
+        }
     }
 }

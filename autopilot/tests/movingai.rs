@@ -2,8 +2,7 @@
 //! all queries): |Δ| ≤ 1e-3 per query, length-0 entries unreachable or trivial.
 #![allow(clippy::unwrap_used)]
 
-use autopilot::plan::astar::GridAstar;
-use autopilot::plan::scen::{self, Summary, Verdict};
+use autopilot::plan::scen::{self, Solver, Summary, Verdict};
 use autopilot::world::TerrainGrid;
 use std::path::Path;
 
@@ -25,10 +24,10 @@ fn run(name: &str) -> Summary {
     let passable: Vec<bool> = grid.cells().iter().map(|t| !t.blocks_hull()).collect();
     let text = std::fs::read_to_string(dir.join(format!("{name}.map.scen"))).unwrap();
     let entries = scen::parse(&text).unwrap();
-    let mut astar = GridAstar::new(g.rows, g.cols);
+    let mut solver = Solver::new(&passable, g.cols, g.rows);
     let mut s = Summary::default();
     for e in &entries {
-        let v = scen::solve(&mut astar, &passable, g.cols, g.rows, e);
+        let v = solver.solve(e);
         assert!(
             !matches!(v, Verdict::Mismatch { .. } | Verdict::BadQuery(_)),
             "{name}: {e:?} gave {v:?}"

@@ -4,7 +4,7 @@
 //! heading cost of appendix A.2.
 
 use super::edt::{DistanceTransform, FAR};
-use super::layers::{LidarState, OccupancyMap};
+use super::layers::OccupancyMap;
 use super::GridGeometry;
 use crate::frames::{wrap_pi, PoseNed};
 use serde::{Deserialize, Serialize};
@@ -94,7 +94,9 @@ impl CostMap {
             return;
         }
         self.geometry = *map.geometry();
-        self.edt.compute(|i| map.is_obstacle(i));
+        let (prox, log_odds) = (&map.proximity, &map.log_odds);
+        let (occ, free) = (map.params.occupied_above, map.params.free_below);
+        self.edt.compute(|i| prox[i] != 0 || log_odds[i] > occ);
         let res = self.geometry.resolution_m;
         // Blocked when d² < (r/res)² (cells²); the epsilon keeps a centre exactly on the radius
         // traversable despite rounding in r/res.
@@ -102,20 +104,27 @@ impl CostMap {
         let r2 = r_cells * r_cells - 1e-9;
         let (gain, off) = (self.params.weight_gain, self.params.weight_offset_m);
         let mut min_w = f64::INFINITY;
-        for (i, &d2) in self.edt.squared_cells().iter().enumerate() {
+        let cells = self
+            .edt
+            .squared_cells()
+            .iter()
+            .zip(log_odds)
+            .zip(self.dist_m.iter_mut().zip(&mut self.weight))
+            .zip(&mut self.class);
+        for (((&d2, &l), (dist, weight)), class) in cells {
             let d_m = if d2 >= FAR * 0.5 {
                 f64::INFINITY
             } else {
                 d2.sqrt() * res
             };
-            self.dist_m[i] = d_m;
+            *dist = d_m;
             let w = 1.0 + gain / (off + d_m);
-            self.weight[i] = w;
-            self.class[i] = if d2 == 0.0 {
+            *weight = w;
+            *class = if d2 == 0.0 {
                 CellClass::Obstacle
             } else if d2 < r2 {
                 CellClass::Inflated
-            } else if map.lidar(i) == LidarState::Unknown {
+            } else if !(l > occ || l < free) {
                 CellClass::Unknown
             } else {
                 CellClass::Free
@@ -168,6 +177,11 @@ impl CostMap {
     #[must_use]
     pub fn class(&self, idx: usize) -> CellClass {
         self.class.get(idx).copied().unwrap_or(CellClass::Obstacle)
+    }
+
+    /// The per-cell layers (weights, classes, distances [m]), row-major, for bulk reads.
+    pub(crate) fn layers(&self) -> (&[f64], &[CellClass], &[f64]) {
+        (&self.weight, &self.class, &self.dist_m)
     }
 
     /// Smallest weight of any cell outside the inflation (the heuristic's scale).

@@ -1,8 +1,7 @@
-//! Exact Euclidean distance transform in linear time (Felzenszwalb & Huttenlocher, "Distance
-//! Transforms of Sampled Functions", 2012): the squared distance from every cell centre to the
-//! nearest obstacle cell centre, by the lower envelope of parabolas, first along columns and
-//! then along rows. O(rows·cols), exact (integer squared distances up to f64 rounding, which is
-//! exact for any grid below 2²⁶ cells a side).
+//! Exact Euclidean distance transform in linear time (Meijster, Roerdink & Hesselink 2000; the
+//! lower envelope of parabolas of Felzenszwalb & Huttenlocher 2012): the squared distance from
+//! every cell centre to the nearest obstacle cell centre, first along columns and then along
+//! rows. O(rows·cols) in integer arithmetic, so exact.
 
 /// Squared distance given to cells when the grid holds no obstacle at all.
 pub const FAR: f64 = 1e20;
@@ -14,25 +13,24 @@ pub struct DistanceTransform {
     cols: usize,
     /// Squared distance in cells² per cell (row-major).
     d2: Vec<f64>,
-    f: Vec<f64>,
-    out: Vec<f64>,
-    v: Vec<usize>,
-    z: Vec<f64>,
+    /// Vertical distance [cells] to the nearest obstacle in the same column (`inf` if none).
+    g: Vec<u32>,
+    /// Lower-envelope roots and the columns from which each one is the nearest (one row).
+    s: Vec<usize>,
+    t: Vec<usize>,
 }
 
 impl DistanceTransform {
     /// Buffers for a `rows × cols` grid.
     #[must_use]
     pub fn new(rows: usize, cols: usize) -> Self {
-        let n = rows.max(cols);
         Self {
             rows,
             cols,
             d2: vec![FAR; rows * cols],
-            f: vec![0.0; n],
-            out: vec![0.0; n],
-            v: vec![0; n],
-            z: vec![0.0; n + 1],
+            g: vec![0; rows * cols],
+            s: vec![0; cols],
+            t: vec![0; cols],
         }
     }
 
@@ -50,72 +48,95 @@ impl DistanceTransform {
     }
 
     /// Computes the transform; `is_obstacle(idx)` tells which cells are obstacles.
+    ///
+    /// Integer arithmetic throughout (Meijster, Roerdink & Hesselink, "A general algorithm
+    /// for computing distance transforms in linear time", 2000, the same lower envelope as
+    /// Felzenszwalb's): the column pass sweeps whole rows (cache-friendly), the row pass builds
+    /// the envelope of the parabolas of each row.
     pub fn compute(&mut self, mut is_obstacle: impl FnMut(usize) -> bool) {
         let (rows, cols) = (self.rows, self.cols);
-        for (i, d) in self.d2.iter_mut().enumerate() {
-            *d = if is_obstacle(i) { 0.0 } else { FAR };
+        if rows * cols == 0 {
+            return;
         }
-        // Columns.
-        for c in 0..cols {
-            for r in 0..rows {
-                self.f[r] = self.d2[r * cols + c];
-            }
-            envelope(
-                &self.f[..rows],
-                &mut self.out[..rows],
-                &mut self.v,
-                &mut self.z,
-            );
-            for r in 0..rows {
-                self.d2[r * cols + c] = self.out[r];
-            }
-        }
-        // Rows.
+        // Larger than any real distance in the grid, small enough to square in i64.
+        let inf = u32::try_from(rows + cols).unwrap_or(u32::MAX / 4);
+        // Columns, downwards then upwards, a whole row at a time.
         for r in 0..rows {
-            let row = &mut self.d2[r * cols..(r + 1) * cols];
-            self.f[..cols].copy_from_slice(row);
-            envelope(&self.f[..cols], row, &mut self.v, &mut self.z);
+            let (above, row) = self.g.split_at_mut(r * cols);
+            let row = &mut row[..cols];
+            let prev = r.checked_sub(1).map(|p| &above[p * cols..]);
+            for c in 0..cols {
+                row[c] = if is_obstacle(r * cols + c) {
+                    0
+                } else {
+                    prev.map_or(inf, |p| (p[c] + 1).min(inf))
+                };
+            }
+        }
+        for r in (0..rows.saturating_sub(1)).rev() {
+            let (row, below) = self.g.split_at_mut((r + 1) * cols);
+            let row = &mut row[r * cols..];
+            for (x, &b) in row.iter_mut().zip(&below[..cols]) {
+                *x = (*x).min(b + 1);
+            }
+        }
+        // Rows: lower envelope of the parabolas x ↦ (x − i)² + g(i)².
+        let inf2 = i64::from(inf) * i64::from(inf);
+        for r in 0..rows {
+            let g = &self.g[r * cols..(r + 1) * cols];
+            let out = &mut self.d2[r * cols..(r + 1) * cols];
+            envelope(g, out, &mut self.s, &mut self.t, inf2);
         }
     }
 }
 
-/// Where the parabolas rooted at p and q (p < q) intersect.
-#[inline]
-fn intersection(f: &[f64], p: usize, q: usize) -> f64 {
-    let (pf, qf) = (p as f64, q as f64);
-    ((f[q] + qf * qf) - (f[p] + pf * pf)) / (2.0 * (qf - pf))
-}
-
-/// One-dimensional squared distance transform: out[q] = min_p (q − p)² + f[p].
-fn envelope(f: &[f64], out: &mut [f64], v: &mut [usize], z: &mut [f64]) {
-    let n = f.len();
-    if n == 0 {
-        return;
-    }
-    let mut k = 0usize;
-    v[0] = 0;
-    z[0] = f64::NEG_INFINITY;
-    z[1] = f64::INFINITY;
-    for q in 1..n {
-        // z[0] = −∞, so the loop stops at k = 0 at the latest.
-        let mut s = intersection(f, v[k], q);
-        while s <= z[k] {
-            k -= 1;
-            s = intersection(f, v[k], q);
+/// One row of the transform: out[x] = min_i (x − i)² + g[i]² (as f64, [`FAR`] when only
+/// columns without obstacles contribute, i.e. the minimum is ≥ `inf2`).
+fn envelope(g: &[u32], out: &mut [f64], s: &mut [usize], t: &mut [usize], inf2: i64) {
+    let m = g.len();
+    let gi = |i: usize| i64::from(g[i]);
+    let f = |x: usize, i: usize| {
+        let d = x as i64 - i as i64;
+        d * d + gi(i) * gi(i)
+    };
+    // First column from which parabola u is below parabola i (i < u), floor division.
+    let sep = |i: usize, u: usize| {
+        let (ii, uu) = (i as i64, u as i64);
+        (uu * uu - ii * ii + gi(u) * gi(u) - gi(i) * gi(i)).div_euclid(2 * (uu - ii))
+    };
+    let mut q = 0usize;
+    s[0] = 0;
+    t[0] = 0;
+    for u in 1..m {
+        // Drop the parabolas u is below over their whole remaining interval.
+        loop {
+            if f(t[q], s[q]) <= f(t[q], u) {
+                break;
+            }
+            if q == 0 {
+                break;
+            }
+            q -= 1;
         }
-        k += 1;
-        v[k] = q;
-        z[k] = s;
-        z[k + 1] = f64::INFINITY;
-    }
-    let mut k = 0usize;
-    for (q, o) in out.iter_mut().enumerate() {
-        let qf = q as f64;
-        while z[k + 1] < qf {
-            k += 1;
+        if f(t[q], s[q]) > f(t[q], u) {
+            // q == 0 and u wins from the first column on.
+            s[0] = u;
+            t[0] = 0;
+            continue;
         }
-        let p = v[k] as f64;
-        *o = (qf - p) * (qf - p) + f[v[k]];
+        let w = 1 + sep(s[q], u);
+        if w < m as i64 {
+            q += 1;
+            s[q] = u;
+            t[q] = usize::try_from(w).unwrap_or(0);
+        }
+    }
+    for u in (0..m).rev() {
+        let d = f(u, s[q]);
+        out[u] = if d >= inf2 { FAR } else { d as f64 };
+        if u == t[q] && q > 0 {
+            q -= 1;
+        }
     }
 }
 

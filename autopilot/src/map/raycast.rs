@@ -69,13 +69,12 @@ pub fn traverse(
         if last {
             break;
         }
-        if t_max_r < t_max_c {
-            r += step_r;
-            t_max_r += t_delta_r;
-        } else {
-            c += step_c;
-            t_max_c += t_delta_c;
-        }
+        // Branch-free step (the choice alternates unpredictably on a slanted beam).
+        let go_r = t_max_r < t_max_c;
+        r += if go_r { step_r } else { 0 };
+        c += if go_r { 0 } else { step_c };
+        t_max_r = if go_r { t_max_r + t_delta_r } else { t_max_r };
+        t_max_c = if go_r { t_max_c } else { t_max_c + t_delta_c };
     }
     visited
 }

@@ -11,8 +11,9 @@
 //! a→b, `c(a,b) ≥ step × w_min ≥ h(a) − h(b)` (octile distance is consistent under unit steps), so
 //! it is admissible and consistent and the first time the goal is popped its cost is optimal.
 //!
-//! All buffers live in [`GridAstar`] and are reused: generation stamps mark which `g` values are
-//! valid, so a query neither clears arrays nor allocates once the buffers have grown to the grid.
+//! All buffers live in [`GridAstar`] and are reused: a query neither clears arrays nor allocates
+//! once the buffers have grown to the grid. A grid searched many times is loaded once with
+//! [`GridAstar::prepare`] and searched with [`GridAstar::search_prepared`].
 
 use super::heap::{self, QuadHeap};
 
@@ -25,6 +26,13 @@ pub trait CellWeight {
     fn weight(&self, idx: usize) -> f64;
     /// A lower bound on every finite weight (scales the heuristic; must be > 0).
     fn min_weight(&self) -> f64;
+    /// The weights of cells `first..first + out.len()` into `out` (one grid row at a time;
+    /// the default asks [`CellWeight::weight`] cell by cell).
+    fn weights_into(&self, first: usize, out: &mut [f64]) {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.weight(first + i);
+        }
+    }
 }
 
 /// Plain passable/blocked grid with weight 1 (Moving AI octile semantics).
@@ -74,29 +82,48 @@ pub struct SearchStats {
     pub expanded: usize,
 }
 
-#[derive(Debug, Clone, Copy, Default)]
-struct Node {
+/// One visited cell of the current query (dense, in visit order).
+#[derive(Debug, Clone, Copy)]
+struct Visit {
+    /// Best cost so far; `f64::NEG_INFINITY` once closed.
     g: f64,
+    /// Padded cell index.
+    cell: u32,
+    /// Visit slot of the predecessor.
     parent: u32,
-    /// Generation in which `g` was set.
-    seen: u32,
-    /// Generation in which the node was closed.
-    closed: u32,
 }
 
 /// Reusable A* search state for one grid size.
+///
+/// Layout, chosen so a query touches little memory it did not touch just before:
+/// - the grid carries a one-cell border of blocked cells, and a byte per cell says which of
+///   the 8 moves are allowed (neighbour passable, no corner cutting), so an expansion reads
+///   one byte instead of testing coordinates and passability;
+/// - the search records of a query are dense, in visit order; a 4-byte slot per cell points
+///   at its record (a sparse set: valid when the record points back), so nothing is cleared
+///   between queries and no generation stamps are needed.
 #[derive(Debug, Clone, Default)]
 pub struct GridAstar {
     rows: usize,
     cols: usize,
-    /// Per-cell search state in one record (one cache line touch per neighbour).
-    nodes: Vec<Node>,
-    generation: u32,
+    /// Padded row length (cols + 2).
+    stride: usize,
+    /// Padded weights (∞ = blocked).
+    w: Vec<f64>,
+    /// Padded allowed-move masks (bit k = move k of [`MOVES`]).
+    moves: Vec<u8>,
+    /// All finite weights are this one value (plain passable grids): no weight reads needed.
+    uniform: Option<f64>,
+    /// Heuristic scale of the prepared weights.
+    h_scale: f64,
+    /// Padded cell → visit slot of the current query (valid when the visit names the cell).
+    slot: Vec<u32>,
+    visits: Vec<Visit>,
     heap: QuadHeap,
     path: Vec<usize>,
 }
 
-/// The 8 moves (d_row, d_col, step length in cells).
+/// The 8 moves: (d_row, d_col, step length in cells); orthogonal moves first.
 const MOVES: [(isize, isize, f64); 8] = [
     (-1, 0, 1.0),
     (1, 0, 1.0),
@@ -108,6 +135,9 @@ const MOVES: [(isize, isize, f64); 8] = [
     (1, 1, SQRT_2),
 ];
 
+/// For each diagonal move of [`MOVES`] (index − 4), the two orthogonal moves it passes between.
+const CORNERS: [(usize, usize); 4] = [(0, 2), (0, 3), (1, 2), (1, 3)];
+
 impl GridAstar {
     /// A search for a `rows × cols` grid (buffers are allocated here, once).
     #[must_use]
@@ -117,16 +147,23 @@ impl GridAstar {
         s
     }
 
-    /// Adapts the buffers to a grid size (allocates only when the grid grows).
+    /// Adapts the buffers to a grid size (allocates only when the size changes). All cells are
+    /// blocked until weights are loaded by [`GridAstar::prepare`] or [`GridAstar::search`].
     pub fn resize(&mut self, rows: usize, cols: usize) {
-        let n = rows * cols;
+        let n = (rows + 2) * (cols + 2);
         self.rows = rows;
         self.cols = cols;
-        if self.nodes.len() != n {
-            self.nodes.clear();
-            self.nodes.resize(n, Node::default());
-            self.generation = 0;
-        }
+        self.stride = cols + 2;
+        self.w.clear();
+        self.w.resize(n, f64::INFINITY);
+        self.moves.clear();
+        self.moves.resize(n, 0);
+        self.slot.clear();
+        self.slot.resize(n, u32::MAX);
+        self.visits.clear();
+        self.visits.reserve(rows * cols);
+        self.uniform = None;
+        self.h_scale = 1.0;
     }
 
     /// Grid size (rows, cols) this search is set up for.
@@ -135,13 +172,67 @@ impl GridAstar {
         (self.rows, self.cols)
     }
 
-    fn next_generation(&mut self) {
-        self.generation = self.generation.wrapping_add(1);
-        if self.generation == 0 {
-            // Wrapped after 2³² queries: old stamps could collide, so clear them once.
-            self.nodes.fill(Node::default());
-            self.generation = 1;
+    #[inline]
+    fn padded(&self, idx: usize) -> usize {
+        (idx / self.cols + 1) * self.stride + idx % self.cols + 1
+    }
+
+    #[inline]
+    fn unpadded(&self, p: usize) -> usize {
+        (p / self.stride - 1) * self.cols + p % self.stride - 1
+    }
+
+    /// Loads the weights of every cell from `weight` (linear in the cells, no allocation) for
+    /// the following [`GridAstar::search_prepared`] calls: a grid searched many times (a
+    /// benchmark, one cost map) is loaded once.
+    pub fn prepare<W: CellWeight>(&mut self, weight: &W) {
+        let (cols, stride) = (self.cols, self.stride);
+        let mut first = None;
+        let mut uniform = true;
+        for r in 0..self.rows {
+            let row = &mut self.w[(r + 1) * stride + 1..(r + 1) * stride + 1 + cols];
+            weight.weights_into(r * cols, row);
+            for cell in row.iter_mut() {
+                // NaN or non-positive weights would break the search: treat them as blocked.
+                let w = if *cell > 0.0 { *cell } else { f64::INFINITY };
+                *cell = w;
+                if w.is_finite() {
+                    match first {
+                        None => first = Some(w),
+                        Some(f) => uniform &= f == w,
+                    }
+                }
+            }
         }
+        self.uniform = if uniform { first } else { None };
+        // The minimum of a uniform grid is its weight (exact, and perhaps tighter).
+        self.h_scale = self
+            .uniform
+            .unwrap_or_else(|| weight.min_weight())
+            .max(f64::MIN_POSITIVE);
+        let offsets = Self::offsets(stride);
+        let w = &self.w;
+        for r in 1..=self.rows {
+            for p in r * stride + 1..r * stride + 1 + cols {
+                let open = |k: usize| w[p.wrapping_add_signed(offsets[k])].is_finite();
+                let mut m = 0u8;
+                if w[p].is_finite() {
+                    for k in 0..4 {
+                        m |= u8::from(open(k)) << k;
+                    }
+                    for (j, &(a, b)) in CORNERS.iter().enumerate() {
+                        let ok = m & (1 << a) != 0 && m & (1 << b) != 0 && open(4 + j);
+                        m |= u8::from(ok) << (4 + j);
+                    }
+                }
+                self.moves[p] = m;
+            }
+        }
+    }
+
+    fn offsets(stride: usize) -> [isize; 8] {
+        let s = stride as isize;
+        MOVES.map(|(dr, dc, _)| dr * s + dc)
     }
 
     #[inline]
@@ -152,7 +243,8 @@ impl GridAstar {
         hi + (SQRT_2 - 1.0) * lo
     }
 
-    /// Finds an optimal path from cell `start` to cell `goal`; the cells are then available from
+    /// Finds an optimal path from cell `start` to cell `goal` over the weights of `weight`
+    /// (loaded first, as [`GridAstar::prepare`]); the cells are then available from
     /// [`GridAstar::path`] (start first).
     ///
     /// # Errors
@@ -163,6 +255,7 @@ impl GridAstar {
         start: usize,
         goal: usize,
     ) -> Result<SearchStats, SearchError> {
+        self.path.clear();
         let n = self.rows * self.cols;
         if start >= n {
             return Err(SearchError::StartOutside(start, n));
@@ -170,98 +263,148 @@ impl GridAstar {
         if goal >= n {
             return Err(SearchError::GoalOutside(goal, n));
         }
-        let w_start = weight.weight(start);
-        if !w_start.is_finite() {
-            return Err(SearchError::StartBlocked(start));
-        }
-        if !weight.weight(goal).is_finite() {
-            return Err(SearchError::GoalBlocked(goal));
-        }
-        self.next_generation();
-        let gen = self.generation;
-        let h_scale = weight.min_weight().max(f64::MIN_POSITIVE);
-        self.heap.clear();
-        self.path.clear();
-        self.nodes[start] = Node {
-            g: 0.0,
-            parent: start as u32,
-            seen: gen,
-            closed: 0,
-        };
-        let cols_i = self.cols as isize;
-        let (gr, gc) = ((goal / self.cols) as isize, (goal % self.cols) as isize);
-        let (sr, sc) = ((start / self.cols) as isize, (start % self.cols) as isize);
-        self.heap.push(heap::key(
-            Self::octile(sr, sc, gr, gc) * h_scale,
-            0.0,
-            start as u32,
-        ));
-        let (rows, cols) = (self.rows as isize, self.cols as isize);
-        let mut expanded = 0usize;
-        while let Some(k) = self.heap.pop() {
-            let cur = heap::index(k) as usize;
-            // With a consistent heuristic a node's first pop carries its best g; later
-            // entries of it are stale (lazy decrease-key).
-            if self.nodes[cur].closed == gen {
-                continue;
-            }
-            let g = self.nodes[cur].g;
-            self.nodes[cur].closed = gen;
-            expanded += 1;
-            if cur == goal {
-                self.build_path(start, goal);
-                return Ok(SearchStats { cost: g, expanded });
-            }
-            let r = (cur / self.cols) as isize;
-            let c = cur as isize - r * cols_i;
-            let w_cur = weight.weight(cur);
-            // Orthogonal passability, needed for the corner-cutting rule of the diagonals.
-            let mut open4 = [false; 4];
-            for (k, &(dr, dc, step)) in MOVES.iter().enumerate() {
-                let nr = r + dr;
-                let nc = c + dc;
-                if nr < 0 || nc < 0 || nr >= rows || nc >= cols {
-                    continue;
-                }
-                if k >= 4 {
-                    let vert = if dr < 0 { 0 } else { 1 };
-                    let horiz = if dc < 0 { 2 } else { 3 };
-                    if !(open4[vert] && open4[horiz]) {
-                        continue;
-                    }
-                }
-                let nb = (nr * cols + nc) as usize;
-                let w_nb = weight.weight(nb);
-                if !w_nb.is_finite() {
-                    continue;
-                }
-                if k < 4 {
-                    open4[k] = true;
-                }
-                let node = &mut self.nodes[nb];
-                if node.closed == gen {
-                    continue;
-                }
-                let g_nb = g + step * 0.5 * (w_cur + w_nb);
-                if node.seen != gen || g_nb < node.g {
-                    node.seen = gen;
-                    node.g = g_nb;
-                    node.parent = cur as u32;
-                    let f = g_nb + Self::octile(nr, nc, gr, gc) * h_scale;
-                    self.heap.push(heap::key(f, g_nb, nb as u32));
-                }
-            }
-        }
-        Err(SearchError::Unreachable)
+        self.prepare(weight);
+        self.search_prepared(start, goal)
     }
 
-    fn build_path(&mut self, start: usize, goal: usize) {
+    /// Finds an optimal path from cell `start` to cell `goal` over the weights loaded by the
+    /// last [`GridAstar::prepare`] (all cells blocked if none were loaded).
+    ///
+    /// # Errors
+    /// [`SearchError`] when start or goal is outside the grid or blocked, or no path exists.
+    pub fn search_prepared(
+        &mut self,
+        start: usize,
+        goal: usize,
+    ) -> Result<SearchStats, SearchError> {
         self.path.clear();
-        let mut cur = goal;
-        self.path.push(cur);
-        while cur != start {
-            cur = self.nodes[cur].parent as usize;
-            self.path.push(cur);
+        let n = self.rows * self.cols;
+        if start >= n {
+            return Err(SearchError::StartOutside(start, n));
+        }
+        if goal >= n {
+            return Err(SearchError::GoalOutside(goal, n));
+        }
+        let (ps, pg) = (self.padded(start), self.padded(goal));
+        if !self.w[ps].is_finite() {
+            return Err(SearchError::StartBlocked(start));
+        }
+        if !self.w[pg].is_finite() {
+            return Err(SearchError::GoalBlocked(goal));
+        }
+        let found = match self.uniform {
+            Some(u) => self.run::<true>(ps, pg, u),
+            None => self.run::<false>(ps, pg, 0.0),
+        };
+        match found {
+            Some((goal_slot, stats)) => {
+                self.build_path(goal_slot);
+                Ok(stats)
+            }
+            None => Err(SearchError::Unreachable),
+        }
+    }
+
+    /// The search loop; `UNIFORM`: every passable cell weighs `w_uniform`.
+    #[inline]
+    fn run<const UNIFORM: bool>(
+        &mut self,
+        ps: usize,
+        pg: usize,
+        w_uniform: f64,
+    ) -> Option<(usize, SearchStats)> {
+        let h_scale = self.h_scale;
+        let stride = self.stride as u32;
+        let offsets = Self::offsets(self.stride);
+        let steps: [f64; 8] = MOVES.map(|(_, _, s)| s);
+        let deltas: [(isize, isize); 8] = MOVES.map(|(dr, dc, _)| (dr, dc));
+        let Self {
+            w,
+            moves,
+            slot,
+            visits,
+            heap,
+            ..
+        } = self;
+        heap.clear();
+        visits.clear();
+        let rc = |p: usize| {
+            let r = p as u32 / stride;
+            (r as isize, (p as u32 - r * stride) as isize)
+        };
+        let (gr, gc) = rc(pg);
+        let (sr, sc) = rc(ps);
+        visits.push(Visit {
+            g: 0.0,
+            cell: ps as u32,
+            parent: 0,
+        });
+        slot[ps] = 0;
+        heap.push(heap::key(Self::octile(sr, sc, gr, gc) * h_scale, 0.0, 0));
+        let mut expanded = 0usize;
+        while let Some(k) = heap.pop() {
+            let cur_slot = heap::index(k) as usize;
+            let Visit { g, cell, .. } = visits[cur_slot];
+            // With a consistent heuristic a cell's first pop carries its best g; later entries
+            // of it are stale (lazy decrease-key). Closed cells hold g = −∞.
+            if g == f64::NEG_INFINITY {
+                continue;
+            }
+            visits[cur_slot].g = f64::NEG_INFINITY;
+            expanded += 1;
+            let cur = cell as usize;
+            if cur == pg {
+                return Some((cur_slot, SearchStats { cost: g, expanded }));
+            }
+            let (r, c) = rc(cur);
+            let half_w = if UNIFORM { 0.0 } else { 0.5 * w[cur] };
+            let mut m = moves[cur];
+            while m != 0 {
+                let k = m.trailing_zeros() as usize;
+                m &= m - 1;
+                let nb = cur.wrapping_add_signed(offsets[k]);
+                let g_nb = if UNIFORM {
+                    g + steps[k] * w_uniform
+                } else {
+                    g + steps[k] * (half_w + 0.5 * w[nb])
+                };
+                let s = slot[nb] as usize;
+                let known = visits.get(s).is_some_and(|v| v.cell as usize == nb);
+                if known {
+                    // Closed (−∞) never improves.
+                    if g_nb >= visits[s].g {
+                        continue;
+                    }
+                    visits[s].g = g_nb;
+                    visits[s].parent = cur_slot as u32;
+                } else {
+                    let s_new = visits.len();
+                    visits.push(Visit {
+                        g: g_nb,
+                        cell: nb as u32,
+                        parent: cur_slot as u32,
+                    });
+                    slot[nb] = s_new as u32;
+                }
+                let target = if known { s } else { visits.len() - 1 };
+                let (dr, dc) = deltas[k];
+                let f = g_nb + Self::octile(r + dr, c + dc, gr, gc) * h_scale;
+                heap.push(heap::key(f, g_nb, target as u32));
+            }
+        }
+        None
+    }
+
+    fn build_path(&mut self, goal_slot: usize) {
+        self.path.clear();
+        let mut s = goal_slot;
+        loop {
+            let v = self.visits[s];
+            self.path.push(self.unpadded(v.cell as usize));
+            if s == 0 {
+                break;
+            }
+            s = v.parent as usize;
         }
         self.path.reverse();
     }

@@ -128,6 +128,35 @@ impl CellWeight for Weights<'_> {
         // minimum stays a lower bound.
         self.cost.min_weight()
     }
+    fn weights_into(&self, first: usize, out: &mut [f64]) {
+        let range = first..first + out.len();
+        let (w, class, dist) = self.cost.layers();
+        let (Some(w), Some(class), Some(dist)) = (
+            w.get(range.clone()),
+            class.get(range.clone()),
+            dist.get(range),
+        ) else {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = self.weight(first + i);
+            }
+            return;
+        };
+        for (((o, &w), &class), &d) in out.iter_mut().zip(w).zip(class).zip(dist) {
+            *o = match class {
+                CellClass::Free => w,
+                CellClass::Unknown => self.unknown.map_or(f64::INFINITY, |p| w * p),
+                CellClass::Inflated if d >= self.d_allow_m => w,
+                _ => f64::INFINITY,
+            };
+        }
+        if let Some((h, pose)) = &self.heading {
+            for (i, o) in out.iter_mut().enumerate() {
+                if o.is_finite() {
+                    *o += h.extra_at(self.cost, *pose, first + i);
+                }
+            }
+        }
+    }
 }
 
 /// The grid planner with its reusable search buffers.
@@ -217,7 +246,8 @@ impl Planner {
     }
 }
 
-/// Wraps the weights so the start cell is always allowed (the vessel is there).
+/// Wraps the weights so the start cell is always allowed (the vessel is there), at the
+/// smallest weight.
 struct StartAllowed<'a, W: CellWeight> {
     inner: &'a W,
     start: usize,
@@ -228,12 +258,22 @@ impl<W: CellWeight> CellWeight for StartAllowed<'_, W> {
     fn weight(&self, idx: usize) -> f64 {
         let w = self.inner.weight(idx);
         if idx == self.start && !w.is_finite() {
-            return 1.0;
+            return self.inner.min_weight();
         }
         w
     }
     fn min_weight(&self) -> f64 {
-        self.inner.min_weight().min(1.0)
+        // The start cell, when blocked, weighs the minimum: the bound (and with it the
+        // heuristic's strength) stays that of the free water.
+        self.inner.min_weight()
+    }
+    fn weights_into(&self, first: usize, out: &mut [f64]) {
+        self.inner.weights_into(first, out);
+        if let Some(w) = self.start.checked_sub(first).and_then(|i| out.get_mut(i)) {
+            if !w.is_finite() {
+                *w = self.inner.min_weight();
+            }
+        }
     }
 }
 

@@ -147,7 +147,8 @@ pub enum Verdict {
 /// Absolute length tolerance of a match (the files list 8 significant digits).
 pub const TOLERANCE: f64 = 1e-3;
 
-/// Runs one query on a `width × height` passable mask (row-major, row 0 on top).
+/// Runs one query on a `width × height` passable mask (row-major, row 0 on top). Loads the
+/// mask into the search each time; for many queries on one map use a [`Solver`].
 pub fn solve(
     astar: &mut GridAstar,
     passable: &[bool],
@@ -158,6 +159,55 @@ pub fn solve(
     if astar.size() != (height, width) {
         astar.resize(height, width);
     }
+    judge(width, height, e, |s, g| {
+        astar.search(&Passable(passable), s, g)
+    })
+}
+
+/// A map loaded once into the search, for many queries.
+#[derive(Debug, Clone)]
+pub struct Solver {
+    astar: GridAstar,
+    width: usize,
+    height: usize,
+}
+
+impl Solver {
+    /// Loads a `width × height` passable mask (row-major, row 0 on top; cells missing from
+    /// a short mask are blocked).
+    #[must_use]
+    pub fn new(passable: &[bool], width: usize, height: usize) -> Self {
+        let mut astar = GridAstar::new(height, width);
+        astar.prepare(&Passable(passable));
+        Self {
+            astar,
+            width,
+            height,
+        }
+    }
+
+    /// Runs one query (as [`solve`]).
+    pub fn solve(&mut self, e: &ScenEntry) -> Verdict {
+        let astar = &mut self.astar;
+        judge(self.width, self.height, e, |s, g| {
+            astar.search_prepared(s, g)
+        })
+    }
+
+    /// The search, holding the path of the last query.
+    #[must_use]
+    pub fn astar(&self) -> &GridAstar {
+        &self.astar
+    }
+}
+
+/// Checks the query against the map, runs it with `search(start, goal)` and judges the length.
+fn judge(
+    width: usize,
+    height: usize,
+    e: &ScenEntry,
+    search: impl FnOnce(usize, usize) -> Result<super::astar::SearchStats, SearchError>,
+) -> Verdict {
     if e.start.0 >= width || e.goal.0 >= width || e.start.1 >= height || e.goal.1 >= height {
         return Verdict::BadQuery(SearchError::StartOutside(
             e.start.1 * width + e.start.0,
@@ -169,7 +219,7 @@ pub fn solve(
     if e.optimal == 0.0 && s == g {
         return Verdict::Trivial;
     }
-    match astar.search(&Passable(passable), s, g) {
+    match search(s, g) {
         Ok(st) if e.optimal > 0.0 && (st.cost - e.optimal).abs() <= TOLERANCE => Verdict::Match {
             length: st.cost,
             listed: e.optimal,
@@ -322,5 +372,19 @@ mod tests {
             solve(&mut a, &pass, 3, 2, &e((1, 0), (0, 0), 1.0)),
             Verdict::BadQuery(_)
         ));
+        // The prepared solver gives the same verdicts.
+        let mut solver = Solver::new(&pass, 3, 2);
+        for (s, g, opt) in [
+            ((0, 0), (0, 1), 1.0),
+            ((0, 0), (0, 0), 0.0),
+            ((0, 0), (2, 0), 0.0),
+            ((0, 0), (0, 1), 2.0),
+            ((0, 0), (2, 1), 3.0),
+            ((1, 0), (0, 0), 1.0),
+            ((5, 0), (0, 0), 1.0),
+        ] {
+            let q = e(s, g, opt);
+            assert_eq!(solver.solve(&q), solve(&mut a, &pass, 3, 2, &q), "{q:?}");
+        }
     }
 }

@@ -192,11 +192,11 @@ fn run_scen(scen_path: &Path, map: Option<&str>) -> anyhow::Result<ExitCode> {
         );
     }
     let passable: Vec<bool> = grid.cells().iter().map(|t| !t.blocks_hull()).collect();
-    let mut astar = GridAstar::new(g.rows, g.cols);
+    let mut solver = scen::Solver::new(&passable, g.cols, g.rows);
     let mut summary = Summary::default();
     for e in &entries {
         let t0 = Instant::now();
-        let v = scen::solve(&mut astar, &passable, g.cols, g.rows, e);
+        let v = solver.solve(e);
         summary.add(&v, t0.elapsed().as_secs_f64() * 1e6);
     }
     summary.finish();
