@@ -54,6 +54,8 @@ pub struct SitlConfig {
     /// Simulated seconds per wall-clock second (1 = real time); the daemon must be started
     /// with the same `--speedup`.
     pub speedup: f64,
+    /// The battery (start voltage, sag).
+    pub electrics: Electrics,
 }
 
 /// Why SITL could not start or stopped.
@@ -160,7 +162,7 @@ impl Sitl {
             boat,
             Params::default(),
             UltrasonicConfig::default(),
-            Electrics::default(),
+            cfg.electrics,
             cfg.seed,
         )
         .map_err(|e| SitlError::Firmware(format!("{e:?}")))?;

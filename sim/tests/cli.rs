@@ -230,6 +230,11 @@ fn bad_flags_and_files_give_one_line_and_exit_2() {
     assert_one_line_error(&["sitl", "--mode", "7"], "unknown allocation mode");
     assert_one_line_error(&["sitl", "--speedup", "0"], "--speedup");
     assert_one_line_error(
+        &["sitl", "--battery", "31"],
+        "--battery 31: must be between 0 and 30 V",
+    );
+    assert_one_line_error(&["serve", "--battery-drain", "NaN"], "--battery-drain NaN");
+    assert_one_line_error(
         &["sitl", "--autopilot", "/nonexistent/autopilot"],
         "no such file",
     );

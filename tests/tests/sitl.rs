@@ -13,6 +13,7 @@ use autopilot::world::{Cell, Terrain};
 use mav_dialect::saucer::*;
 use saucer_tests::daemon::{temp_dir, Daemon, Options};
 use saucer_tests::GroundStation;
+use sim::boatlink::Electrics;
 use sim::sitl::{BoatPortSpec, Sitl, SitlConfig, SitlSummary};
 use sim::World;
 use std::net::{SocketAddr, UdpSocket};
@@ -38,6 +39,15 @@ struct Rig {
 
 impl Rig {
     fn start(name: &str, map: &str, start: autopilot::frames::PoseNed) -> Rig {
+        Self::start_with(name, map, start, Electrics::default())
+    }
+
+    fn start_with(
+        name: &str,
+        map: &str,
+        start: autopilot::frames::PoseNed,
+        electrics: Electrics,
+    ) -> Rig {
         let dir = temp_dir(name);
         let speedup = std::env::var("SAUCER_SITL_SPEEDUP")
             .ok()
@@ -57,6 +67,7 @@ impl Rig {
             pose_rate_hz: 20.0,
             duration_s: 0.0,
             speedup,
+            electrics,
         };
         let stop = Arc::new(AtomicBool::new(false));
         let s = stop.clone();
@@ -292,6 +303,131 @@ fn auto_mission_ending_in_a_dock_waypoint_docks() {
         "LOCAL_POSITION_NED {e:.3} m from the berth (tolerance 0.05 m)"
     );
     assert!(eh < 3.0, "ATTITUDE yaw {eh:.2} deg off (tolerance 3 deg)");
+    let s = rig.stop();
+    assert_eq!(s.contacts, 0, "no hull contact");
+}
+
+/// The custom mode of the last HEARTBEAT heard.
+fn last_custom_mode(gs: &GroundStation) -> Option<u32> {
+    gs.log.iter().rev().find_map(|r| match &r.frame.message {
+        Some(MavMessage::HEARTBEAT(h)) => Some(h.custom_mode),
+        _ => None,
+    })
+}
+
+/// The last LOCAL_POSITION_NED heard (north, east) [m].
+fn last_position(gs: &GroundStation) -> Option<(f64, f64)> {
+    gs.log.iter().rev().find_map(|r| match &r.frame.message {
+        Some(MavMessage::LOCAL_POSITION_NED(p)) => Some((f64::from(p.x), f64::from(p.y))),
+        _ => None,
+    })
+}
+
+#[test]
+fn sagging_battery_returns_home_then_holds() {
+    // 10.8 V sagging 2.4 V/min in the simulated pack: below BATT_LOW_VOLT (10.5 V) after
+    // 7.5 s, below BATT_CRT_VOLT (9.9 V) after 22.5 s; each trips after 5 s below (defaults:
+    // low → Return, critical → Hold).
+    let home = (10.0, 10.0);
+    let start = autopilot::frames::PoseNed::new(home.0, home.1, 0.0);
+    let electrics = Electrics {
+        battery_v: 10.8,
+        battery_drain_v_per_s: 0.04,
+        ..Electrics::default()
+    };
+    let mut rig = Rig::start_with("sitl-battery", "open", start, electrics);
+    rig.gs.wait_heartbeat(Duration::from_secs(5)).unwrap();
+    // The test station sends no heartbeats: only the battery failsafes here.
+    assert_eq!(rig.gs.param_set("FS_GCS_ENABLE", 0.0).unwrap(), 0.0);
+    rig.gs.arm_when_ready(Duration::from_secs(10)).unwrap();
+    // A guided go-to 7 m north (DO_REPOSITION, LOCAL_NED m × 1e4).
+    let r = rig
+        .gs
+        .command_int(
+            192,
+            FRAME_LOCAL_NED,
+            [-1.0, 0.0, 0.0, f32::NAN],
+            [local(17.0), local(10.0)],
+            0.0,
+        )
+        .unwrap();
+    assert_eq!(r, 0, "{:?}", rig.gs.texts());
+    rig.wait_text("Failsafe: battery low", Duration::from_secs(30));
+    rig.gs.pump(Duration::from_millis(1500));
+    let texts = rig.gs.texts().concat();
+    assert!(
+        texts.contains("V < 10.50 V); returning home"),
+        "the low-battery text says what it does: {texts}"
+    );
+    assert_eq!(
+        last_custom_mode(&rig.gs),
+        Some(7),
+        "Return after a low battery"
+    );
+    let at_low = last_position(&rig.gs).unwrap();
+    // Track the farthest point from home after the trip: the boat first stops, then turns back.
+    let from_home = |p: (f64, f64)| (p.0 - home.0).hypot(p.1 - home.1);
+    let mut farthest = from_home(at_low);
+    let mut last = rig.gs.log.len();
+    let mut critical = false;
+    let deadline = std::time::Instant::now() + Duration::from_secs(40);
+    while !critical {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "no critical-battery failsafe within 40 s: {:?}",
+            rig.gs.texts()
+        );
+        rig.gs.pump(Duration::from_millis(200));
+        for r in &rig.gs.log[last..] {
+            match &r.frame.message {
+                Some(MavMessage::LOCAL_POSITION_NED(p)) => {
+                    farthest = farthest.max(from_home((f64::from(p.x), f64::from(p.y))));
+                }
+                Some(MavMessage::STATUSTEXT(t)) => {
+                    critical |= t
+                        .text
+                        .to_str()
+                        .unwrap_or("")
+                        .starts_with("Failsafe: battery critical");
+                }
+                _ => {}
+            }
+        }
+        last = rig.gs.log.len();
+    }
+    rig.gs.pump(Duration::from_millis(1500));
+    assert!(rig.gs.texts().concat().contains("V < 9.90 V); holding"));
+    assert_eq!(
+        last_custom_mode(&rig.gs),
+        Some(2),
+        "Hold after a critical battery"
+    );
+    let at_critical = last_position(&rig.gs).unwrap();
+    eprintln!(
+        "from home: {:.2} m at the low trip, {farthest:.2} m at most, {:.2} m at the critical trip",
+        from_home(at_low),
+        from_home(at_critical)
+    );
+    assert!(
+        from_home(at_low) > 0.5,
+        "the boat was under way when the battery ran low ({:.2} m from home)",
+        from_home(at_low)
+    );
+    assert!(
+        from_home(at_critical) < farthest - 0.1,
+        "returning brought the boat ≥ 0.1 m back towards home (it stops first, then turns)"
+    );
+    let volts = rig
+        .gs
+        .log
+        .iter()
+        .rev()
+        .find_map(|r| match &r.frame.message {
+            Some(MavMessage::SYS_STATUS(s)) => Some(f64::from(s.voltage_battery) / 1000.0),
+            _ => None,
+        });
+    let v = volts.unwrap();
+    assert!(v < 9.9, "SYS_STATUS reports the sagging pack: {v:.2} V");
     let s = rig.stop();
     assert_eq!(s.contacts, 0, "no hull contact");
 }

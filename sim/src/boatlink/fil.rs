@@ -30,8 +30,11 @@ const NO_ECHO_HOLD_US: u64 = 38_000;
 /// Model parameters of the boat's electrics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Electrics {
-    /// Battery voltage [V] (3S LiPo, thesis sec. 2.1.4.7).
+    /// Battery voltage at the start [V] (3S LiPo, thesis sec. 2.1.4.7).
     pub battery_v: f64,
+    /// How fast the battery voltage sags [V/s] (0: a steady pack). A linear sag, not a
+    /// discharge model: it exists to drive the battery failsafes in SITL.
+    pub battery_drain_v_per_s: f64,
     /// Motor speed at full normalised thrust [rev/min]; RPM grows with √thrust.
     pub max_rpm: f64,
 }
@@ -40,6 +43,7 @@ impl Default for Electrics {
     fn default() -> Self {
         Self {
             battery_v: 12.2,
+            battery_drain_v_per_s: 0.0,
             max_rpm: 6000.0,
         }
     }
@@ -140,6 +144,23 @@ impl FirmwareInLoop {
         let cmd = self.applied_command();
         self.spin_tachometers(&cmd, dt_us);
         self.boat.step(&cmd);
+        if self.electrics.battery_drain_v_per_s > 0.0 {
+            self.electrics.battery_v = (self.electrics.battery_v
+                - self.electrics.battery_drain_v_per_s * self.boat.dt_s())
+            .max(0.0);
+            let raw = self
+                .firmware
+                .params()
+                .battery
+                .raw_of_voltage(self.electrics.battery_v as f32);
+            self.hal.battery_raw.set(raw);
+        }
+    }
+
+    /// The battery voltage now [V].
+    #[must_use]
+    pub fn battery_v(&self) -> f64 {
+        self.electrics.battery_v
     }
 
     /// Advances by `duration_s` (whole physics steps).

@@ -1,6 +1,7 @@
 //! `sim`: the simulator's command line. Each subcommand lives in its own file; bad flags or
 //! files print one line on stderr and exit with code 2.
 
+mod battery_args;
 mod bench;
 mod demo;
 mod map;

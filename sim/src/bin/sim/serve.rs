@@ -16,6 +16,8 @@ use std::sync::Arc;
 pub struct Args {
     #[command(flatten)]
     map: MapArgs,
+    #[command(flatten)]
+    battery: crate::battery_args::BatteryArgs,
     /// Serve the boat link on a pty published at this path (the daemon opens it as a serial
     /// port); default /tmp/saucer-boatlink unless --boatlink-udp is given.
     #[arg(long, value_name = "PATH")]
@@ -66,6 +68,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         pose_rate_hz: 20.0,
         duration_s: args.duration_s,
         speedup: 1.0,
+        electrics: args.battery.electrics()?,
     })?;
     for e in &sitl.endpoints {
         println!("{e}");

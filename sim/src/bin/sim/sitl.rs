@@ -20,6 +20,8 @@ use std::sync::Arc;
 pub struct Args {
     #[command(flatten)]
     map: MapArgs,
+    #[command(flatten)]
+    battery: crate::battery_args::BatteryArgs,
     /// Start pose: north m, east m, heading deg (default: the bundled map's start).
     #[arg(long, value_name = "X,Y,PSI_DEG", value_parser = parse_triple, allow_hyphen_values = true)]
     start: Option<[f64; 3]>,
@@ -156,6 +158,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         pose_rate_hz: 20.0,
         duration_s: args.duration_s,
         speedup: args.speedup,
+        electrics: args.battery.electrics()?,
     })?;
     for e in &sitl.endpoints {
         println!("sim sitl: {e}");
