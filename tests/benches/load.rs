@@ -35,6 +35,10 @@ fn line(name: &str, r: &Report) -> [f64; 3] {
         r.kernel_drops
             .map_or_else(|| "n/a".to_owned(), |k| k.to_string()),
     );
+    println!(
+        "{:8} machine (a thread sleeping to a 50 Hz schedule, same time): p50 {:5.2} p99 {:5.2} max {:6.2} ms",
+        "", r.probe_ms[0], r.probe_ms[1], r.probe_ms[2]
+    );
     [f64::from(p50), f64::from(p99), f64::from(max)]
 }
 

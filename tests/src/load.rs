@@ -27,7 +27,7 @@ pub struct Config {
     /// How long the flood lasts.
     pub flood: Duration,
     /// After the flood: one station sends this many datagrams as fast as it can (0 = none),
-    /// to overflow the input queue on purpose.
+    /// to overflow a bounded queue on purpose (the kernel's socket buffer or the input queue).
     pub burst: usize,
     /// Seed of every random choice.
     pub seed: u64,
@@ -80,9 +80,9 @@ pub struct Report {
     pub before: Health,
     /// See `before`.
     pub after: Health,
-    /// The first report after the burst (equal to `after` without one).
+    /// The last report in the 1.5 s after the burst (equal to `after` without one).
     pub after_burst: Health,
-    /// HEARTBEATs station 0 received in the second after the burst.
+    /// HEARTBEATs station 0 received in the 1.5 s after the burst.
     pub heartbeats_after_burst: usize,
     /// Datagrams the burst sent.
     pub burst_sent: usize,

@@ -1,6 +1,7 @@
 //! Load (issues #5 and #9), the CI length: five ground stations on one `udpin` endpoint, a
 //! seeded flood of 1 000 datagrams/s (random valid messages of every id and read-only requests,
-//! 10 % malformed frames) for 10 s, then a burst that overflows the input queue on purpose.
+//! 10 % malformed frames) for 10 s, then a burst of 3 000 datagrams that overflows a bounded
+//! queue on purpose (on loopback the kernel's socket buffer fills before the daemon's queue).
 //! The daemon's own reports (SYS_STATUS, NAMED_VALUE_*) must show the 50 Hz control loop on
 //! time and every drop counted; every station keeps getting its 1 Hz HEARTBEAT.
 //! `cargo bench -p saucer-tests --bench load` runs the same for 30 s against a baseline.
