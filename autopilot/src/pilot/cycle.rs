@@ -2,6 +2,7 @@
 
 use super::io::{Activity, Event, Inputs, Outputs, Telemetry};
 use super::navigation::{Navigation, ReplanPolicy};
+use super::proximity_stop::{ProximityStop, ProximityStopParams, StopDecision};
 use super::sequence::{DockParams, Sequencer};
 use super::task::Task;
 use crate::actuation::ThrusterCommand;
@@ -42,6 +43,8 @@ pub struct PilotConfig {
     pub observer: ObserverParams,
     /// Docking and path-following parameters.
     pub dock: DockParams,
+    /// The ultrasonic stop.
+    pub proximity_stop: ProximityStopParams,
 }
 
 impl PilotConfig {
@@ -70,6 +73,7 @@ impl PilotConfig {
             gains: Gains::default(),
             observer: ObserverParams::default(),
             dock: DockParams::default(),
+            proximity_stop: ProximityStopParams::default(),
         }
     }
 }
@@ -96,6 +100,9 @@ pub struct Pilot {
     sequencer: Sequencer,
     observer: Observer,
     pd: Pd,
+    stop: ProximityStop,
+    /// What the sequencer did last cycle (the ultrasonic stop watches travelling activities).
+    last_activity: Activity,
     vessel: VesselParams,
     /// τ of the applied thrust reported last cycle (start of the interval being predicted).
     last_applied: Option<ForceBody>,
@@ -118,6 +125,8 @@ impl Pilot {
             sequencer: Sequencer::new(cfg.tasks, cfg.dock),
             observer: Observer::new(cfg.vessel, cfg.observer)?,
             pd: Pd::new(cfg.gains),
+            stop: ProximityStop::new(cfg.proximity_stop),
+            last_activity: Activity::WaitingForPose,
             vessel: cfg.vessel,
             last_applied: None,
             last_step: None,
@@ -164,12 +173,33 @@ impl Pilot {
             );
         };
         let (pose, velocity) = (estimate.pose, estimate.velocity);
+        // The ultrasonic stop judges this cycle's readings against the path followed so far
+        // (before they are mapped and the path is replanned around them).
+        let stop = self.stop.check(
+            now,
+            pose,
+            velocity,
+            inputs.ranges,
+            self.last_activity,
+            self.nav.path().map(|p| p.points.as_slice()),
+        );
         // Map update → cost map (rebuilt on change) → sequencer (plans on demand) → PD → allocation.
         self.nav.sense(pose, inputs.scan, inputs.ranges);
         self.nav.refresh_cost(now);
-        let demand = self
+        let mut demand = self
             .sequencer
             .step(now, pose, velocity, &mut self.nav, &mut events);
+        match stop {
+            StopDecision::Clear => {}
+            StopDecision::Tripped { at, message } => {
+                // The detection is in the proximity layer already: the next plan avoids it.
+                self.nav.clear_path();
+                events.push(Event::Warning { message });
+                demand.setpoint = at;
+            }
+            StopDecision::Holding { at } => demand.setpoint = at,
+        }
+        self.last_activity = demand.activity;
         let tau = self.pd.tau(demand.setpoint, pose, velocity);
         // Rate limits act on the command sent last cycle, not on the thrusters' lagged state
         // (`inputs.applied`, which is for the observer): limiting against the lagged state

@@ -15,6 +15,7 @@ mod cycle;
 mod explore;
 pub mod io;
 pub mod navigation;
+pub mod proximity_stop;
 pub mod sequence;
 mod task;
 
