@@ -195,6 +195,8 @@ fn harbour(k: usize) {
     };
     let edt: Vec<f64> = (0..reps)
         .map(|_| {
+            // A full rebuild: the distance transform is not skipped for unchanged obstacles.
+            cost.invalidate();
             let t = Instant::now();
             cost.rebuild(&map);
             t.elapsed().as_secs_f64() * 1e6

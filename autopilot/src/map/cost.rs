@@ -59,7 +59,17 @@ pub struct CostMap {
     class: Vec<CellClass>,
     min_weight: f64,
     revision: u64,
+    /// Obstacle mask the distance transform was last computed from (valid when `edt_valid`),
+    /// and the mask of the map being built.
+    edt_from: Vec<bool>,
+    edt_valid: bool,
+    mask: Vec<bool>,
+    /// Unique stamp of the last rebuild (process-wide), for caches keyed on the contents.
+    build: u64,
 }
+
+/// Source of [`CostMap::build_stamp`] values.
+static BUILDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 impl CostMap {
     /// Buffers for maps of `geometry`; call [`CostMap::rebuild`] to fill them.
@@ -75,6 +85,10 @@ impl CostMap {
             class: vec![CellClass::Unknown; n],
             min_weight: 1.0,
             revision: 0,
+            edt_from: vec![false; n],
+            edt_valid: false,
+            mask: vec![false; n],
+            build: 0,
         }
     }
 
@@ -88,7 +102,9 @@ impl CostMap {
 
     /// Recomputes distances, inflation and weights from `map` (same geometry as at
     /// construction; a map of another size is ignored and leaves the cost map unchanged).
-    /// Linear in the number of cells; no allocation.
+    /// Linear in the number of cells; no allocation after the first call. The distance
+    /// transform is skipped when the obstacles are exactly those of the last one (only free
+    /// and unknown water changed, the common case while exploring).
     pub fn rebuild(&mut self, map: &OccupancyMap) {
         if map.size() != (self.geometry.rows, self.geometry.cols) {
             return;
@@ -96,7 +112,15 @@ impl CostMap {
         self.geometry = *map.geometry();
         let (prox, log_odds) = (&map.proximity, &map.log_odds);
         let (occ, free) = (map.params.occupied_above, map.params.free_below);
-        self.edt.compute(|i| prox[i] != 0 || log_odds[i] > occ);
+        for ((m, &p), &l) in self.mask.iter_mut().zip(prox).zip(log_odds) {
+            *m = p != 0 || l > occ;
+        }
+        if !(self.edt_valid && self.edt_from == self.mask) {
+            let mask = &self.mask;
+            self.edt.compute(|i| mask[i]);
+            self.edt_from.copy_from_slice(mask);
+            self.edt_valid = true;
+        }
         let res = self.geometry.resolution_m;
         // Blocked when d² < (r/res)² (cells²); the epsilon keeps a centre exactly on the radius
         // traversable despite rounding in r/res.
@@ -135,6 +159,20 @@ impl CostMap {
         }
         self.min_weight = if min_w.is_finite() { min_w } else { 1.0 };
         self.revision = map.revision();
+        self.build = BUILDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// Makes the next [`CostMap::rebuild`] recompute the distance transform whatever the
+    /// obstacles (benchmarks of the full rebuild).
+    pub fn invalidate(&mut self) {
+        self.edt_valid = false;
+    }
+
+    /// A stamp unique to the last rebuild in this process (0 before the first): equal stamps
+    /// mean equal contents (a clone keeps its stamp until rebuilt).
+    #[must_use]
+    pub fn build_stamp(&self) -> u64 {
+        self.build
     }
 
     /// Geometry shared with the occupancy map.

@@ -15,9 +15,11 @@ pub struct DistanceTransform {
     d2: Vec<f64>,
     /// Vertical distance [cells] to the nearest obstacle in the same column (`inf` if none).
     g: Vec<u32>,
+    /// g² of the row being transformed.
+    g2: Vec<i64>,
     /// Lower-envelope roots and the columns from which each one is the nearest (one row).
-    s: Vec<usize>,
-    t: Vec<usize>,
+    s: Vec<u32>,
+    t: Vec<u32>,
 }
 
 impl DistanceTransform {
@@ -29,6 +31,7 @@ impl DistanceTransform {
             cols,
             d2: vec![FAR; rows * cols],
             g: vec![0; rows * cols],
+            g2: vec![0; cols],
             s: vec![0; cols],
             t: vec![0; cols],
         }
@@ -83,60 +86,60 @@ impl DistanceTransform {
         // Rows: lower envelope of the parabolas x ↦ (x − i)² + g(i)².
         let inf2 = i64::from(inf) * i64::from(inf);
         for r in 0..rows {
-            let g = &self.g[r * cols..(r + 1) * cols];
+            for (g2, &g) in self.g2.iter_mut().zip(&self.g[r * cols..(r + 1) * cols]) {
+                *g2 = i64::from(g) * i64::from(g);
+            }
             let out = &mut self.d2[r * cols..(r + 1) * cols];
-            envelope(g, out, &mut self.s, &mut self.t, inf2);
+            envelope(&self.g2, out, &mut self.s, &mut self.t, inf2);
         }
     }
 }
 
-/// One row of the transform: out[x] = min_i (x − i)² + g[i]² (as f64, [`FAR`] when only
+/// One row of the transform: out[x] = min_i (x − i)² + g2[i] (as f64, [`FAR`] when only
 /// columns without obstacles contribute, i.e. the minimum is ≥ `inf2`).
-fn envelope(g: &[u32], out: &mut [f64], s: &mut [usize], t: &mut [usize], inf2: i64) {
-    let m = g.len();
-    let gi = |i: usize| i64::from(g[i]);
-    let f = |x: usize, i: usize| {
-        let d = x as i64 - i as i64;
-        d * d + gi(i) * gi(i)
+fn envelope(g2: &[i64], out: &mut [f64], s: &mut [u32], t: &mut [u32], inf2: i64) {
+    let m = g2.len();
+    if m == 0 || out.len() < m || s.len() < m || t.len() < m {
+        return;
+    }
+    let f = |x: i64, i: u32| {
+        let d = x - i64::from(i);
+        d * d + g2[i as usize]
     };
     // First column from which parabola u is below parabola i (i < u), floor division.
-    let sep = |i: usize, u: usize| {
-        let (ii, uu) = (i as i64, u as i64);
-        (uu * uu - ii * ii + gi(u) * gi(u) - gi(i) * gi(i)).div_euclid(2 * (uu - ii))
+    let sep = |i: u32, u: i64| {
+        let ii = i64::from(i);
+        (u * u - ii * ii + g2[u as usize] - g2[i as usize]).div_euclid(2 * (u - ii))
     };
     let mut q = 0usize;
     s[0] = 0;
     t[0] = 0;
     for u in 1..m {
+        let ui = u as i64;
         // Drop the parabolas u is below over their whole remaining interval.
-        loop {
-            if f(t[q], s[q]) <= f(t[q], u) {
-                break;
-            }
-            if q == 0 {
-                break;
-            }
+        while q > 0 && f(i64::from(t[q]), s[q]) > f(i64::from(t[q]), u as u32) {
             q -= 1;
         }
-        if f(t[q], s[q]) > f(t[q], u) {
+        if f(i64::from(t[q]), s[q]) > f(i64::from(t[q]), u as u32) {
             // q == 0 and u wins from the first column on.
-            s[0] = u;
+            s[0] = u as u32;
             t[0] = 0;
             continue;
         }
-        let w = 1 + sep(s[q], u);
+        let w = 1 + sep(s[q], ui);
         if w < m as i64 {
             q += 1;
-            s[q] = u;
-            t[q] = usize::try_from(w).unwrap_or(0);
+            s[q] = u as u32;
+            t[q] = u32::try_from(w).unwrap_or(0);
         }
     }
     for u in (0..m).rev() {
-        let d = f(u, s[q]);
-        out[u] = if d >= inf2 { FAR } else { d as f64 };
-        if u == t[q] && q > 0 {
-            q -= 1;
-        }
+        let d = f(u as i64, s[q]);
+        let v = d as f64;
+        out[u] = if d >= inf2 { FAR } else { v };
+        // Branch-free step to the previous parabola (segments are short near obstacles, so a
+        // branch here mispredicts often). t[0] = 0, so q stays ≥ 0.
+        q -= usize::from(u as u32 == t[q] && q > 0);
     }
 }
 

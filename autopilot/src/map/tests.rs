@@ -351,3 +351,54 @@ fn a_dropout_inside_a_wall_does_not_cut_a_free_ray_through_it() {
     }
     assert_eq!(m.lidar(beyond), LidarState::Free);
 }
+
+/// Every layer of two cost maps, cell by cell (exact: both come from the same integers).
+fn same_cost(a: &CostMap, b: &CostMap) -> bool {
+    (0..N * N).all(|i| {
+        a.class(i) == b.class(i)
+            && a.distance_m(i).to_bits() == b.distance_m(i).to_bits()
+            && a.weight(i).to_bits() == b.weight(i).to_bits()
+    }) && a.min_weight().to_bits() == b.min_weight().to_bits()
+}
+
+#[test]
+fn incremental_rebuild_equals_a_fresh_cost_map() {
+    // A reused cost map (distance transform skipped when only free/unknown water changed)
+    // must equal one built from scratch after every kind of change.
+    let mut m = map_with(MapParams::default());
+    m.set_lidar(idx_at(&m, 2.0, 2.0), LidarState::Occupied);
+    let mut reused = CostMap::from_map(&m, CostParams::default());
+    let before = reused.build_stamp();
+    // Only free water added: same obstacles.
+    for i in 0..N * N / 2 {
+        m.set_lidar(i, LidarState::Free);
+    }
+    reused.rebuild(&m);
+    assert!(reused.build_stamp() > before);
+    assert!(same_cost(
+        &reused,
+        &CostMap::from_map(&m, CostParams::default())
+    ));
+    assert_eq!(reused.class(N * N - 1), CellClass::Unknown);
+    // A new obstacle (lidar) and a proximity detection: the transform must be recomputed.
+    m.set_lidar(idx_at(&m, 0.5, 0.5), LidarState::Occupied);
+    reused.rebuild(&m);
+    assert!(same_cost(
+        &reused,
+        &CostMap::from_map(&m, CostParams::default())
+    ));
+    m.update_range(PoseNed::new(3.0, 1.0, 0.0), &bow_sonar(Some(0.5)));
+    reused.rebuild(&m);
+    assert!(same_cost(
+        &reused,
+        &CostMap::from_map(&m, CostParams::default())
+    ));
+    // An obstacle removed again.
+    m.set_lidar(idx_at(&m, 0.5, 0.5), LidarState::Free);
+    reused.rebuild(&m);
+    assert!(same_cost(
+        &reused,
+        &CostMap::from_map(&m, CostParams::default())
+    ));
+    assert_eq!(reused.class(idx_at(&m, 0.5, 0.5)), CellClass::Free);
+}
