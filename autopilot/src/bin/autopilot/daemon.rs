@@ -482,7 +482,7 @@ async fn serve(
     let mut control = Clock::new(CONTROL_PERIOD.div_f64(io.speedup));
     let mut seq: u8 = 0;
     let mut send_errors: u64 = 0;
-    let (mut kernel_read, mut rx_kernel) = (None, 0);
+    let rx_kernel = spawn_kernel_drops(&udps);
     loop {
         let now = t0.elapsed();
         let deadline = t0 + gcs.poll_at(now);
@@ -590,13 +590,9 @@ async fn serve(
             decode.junk_bytes += t.decoder.stats.junk_bytes;
         }
         gcs.stats.decode = decode;
-        if kernel_read.is_none_or(|t| now.saturating_sub(t) >= KERNEL_READ) {
-            kernel_read = Some(now);
-            rx_kernel = kernel_drops(&udps);
-        }
         gcs.stats.queues = autopilot::gcs::health::QueueDrops {
             rx_queue: rx_queue_drops.load(Ordering::Relaxed),
-            rx_kernel,
+            rx_kernel: rx_kernel.load(Ordering::Relaxed),
             tx: send_errors,
         };
         // On disk before anything goes out: a MISSION_ACK or a PARAM_VALUE echo tells the
@@ -737,23 +733,35 @@ impl OverrunNotes {
 /// How often the kernel's drop counts are read (the 1 Hz reports lag them by at most this).
 const KERNEL_READ: Duration = Duration::from_millis(250);
 
-/// What the kernel dropped at our UDP sockets' full receive buffers, summed (Linux; 0 where
-/// `/proc/net/udp` cannot be read). Read every [`KERNEL_READ`]: those drops happen before any
-/// queue of ours, so the shell cannot count them as they happen.
-fn kernel_drops(udps: &[Udp]) -> u64 {
-    let mut total = 0;
-    for (file, v6) in [("/proc/net/udp", false), ("/proc/net/udp6", true)] {
-        let Ok(text) = std::fs::read_to_string(file) else {
-            continue;
-        };
-        for u in udps {
-            if let Ok(a) = u.socket.local_addr() {
-                if a.is_ipv6() == v6 {
-                    total += autopilot::gcs::health::kernel_drops(&text, a.port()).unwrap_or(0);
+/// What the kernel dropped at our UDP sockets' full receive buffers, summed (Linux; stays 0
+/// where `/proc/net/udp` cannot be read): those drops happen before any queue of ours, so the
+/// shell cannot count them as they happen. A thread reads the counts every [`KERNEL_READ`]
+/// (reading `/proc` walks the kernel's socket table, milliseconds on a busy machine: not on
+/// the control loop's thread) and ends when the loop drops the counter.
+fn spawn_kernel_drops(udps: &[Udp]) -> Arc<AtomicU64> {
+    let total = Arc::new(AtomicU64::new(0));
+    let ports: Vec<(u16, bool)> = udps
+        .iter()
+        .filter_map(|u| u.socket.local_addr().ok())
+        .map(|a| (a.port(), a.is_ipv6()))
+        .collect();
+    let weak = Arc::downgrade(&total);
+    std::thread::spawn(move || {
+        while let Some(total) = weak.upgrade() {
+            let mut sum = 0;
+            for (file, v6) in [("/proc/net/udp", false), ("/proc/net/udp6", true)] {
+                let Ok(text) = std::fs::read_to_string(file) else {
+                    continue;
+                };
+                for &(port, _) in ports.iter().filter(|(_, is_v6)| *is_v6 == v6) {
+                    sum += autopilot::gcs::health::kernel_drops(&text, port).unwrap_or(0);
                 }
             }
+            total.store(sum, Ordering::Relaxed);
+            drop(total);
+            std::thread::sleep(KERNEL_READ);
         }
-    }
+    });
     total
 }
 
