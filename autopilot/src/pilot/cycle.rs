@@ -119,10 +119,12 @@ impl Pilot {
     pub fn new(cfg: PilotConfig) -> Result<Self, PilotError> {
         let nav = Navigation::new(cfg.geometry, cfg.map, cfg.cost, cfg.planner, cfg.replan)?;
         let allocator = allocation::allocator_for(cfg.mode, cfg.allocation)?;
+        let mut sequencer = Sequencer::new(cfg.tasks, cfg.dock);
+        sequencer.set_can_sway(allocator.capabilities().can_sway);
         Ok(Self {
             nav,
             allocator,
-            sequencer: Sequencer::new(cfg.tasks, cfg.dock),
+            sequencer,
             observer: Observer::new(cfg.vessel, cfg.observer)?,
             pd: Pd::new(cfg.gains),
             stop: ProximityStop::new(cfg.proximity_stop),

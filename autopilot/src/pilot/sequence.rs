@@ -45,8 +45,13 @@ pub struct DockParams {
     pub max_drift_m: f64,
     /// Final approaches tried before aborting.
     pub max_tries: u32,
-    /// Look-ahead of the setpoint on the path [m].
+    /// Look-ahead of the setpoint on the path [m] (near obstacles and near the goal).
     pub lookahead_m: f64,
+    /// Extra look-ahead in open water [m]: the PD law's speed grows with the look-ahead, so
+    /// the boat crosses open water faster and slows to [`DockParams::lookahead_m`] where an
+    /// obstacle is within 0.6 m, or the goal within 1.5 m (guidance: speed reduced near obstacles
+    /// and near the goal). Only for modes that can sway.
+    pub open_water_lookahead_m: f64,
     /// A transit goal counts as reached within this [m].
     pub reached_m: f64,
     /// Give up a task when no path could be planned for this long [s].
@@ -67,6 +72,7 @@ impl Default for DockParams {
             max_drift_m: 0.2,
             max_tries: 3,
             lookahead_m: 0.8,
+            open_water_lookahead_m: 0.8,
             reached_m: 0.25,
             no_path_timeout_s: 30.0,
         }
@@ -130,6 +136,8 @@ pub struct Sequencer {
     hold_at: Option<PoseNed>,
     /// The last staging pose chosen: (map revision, berth, staging pose).
     staging_cache: Option<(u64, PoseNed, PoseNed)>,
+    /// Whether the allocation mode can sway (false: no open-water look-ahead).
+    can_sway: bool,
 }
 
 /// What the sequencer asks of the controller this cycle.
@@ -157,7 +165,14 @@ impl Sequencer {
             no_path_since: None,
             hold_at: None,
             staging_cache: None,
+            can_sway: true,
         }
+    }
+
+    /// Tells the sequencer whether the allocation mode can produce a pure sway force. A boat
+    /// that cannot (modes 2-4) turns in wide arcs and keeps the slow look-ahead in open water.
+    pub fn set_can_sway(&mut self, can_sway: bool) {
+        self.can_sway = can_sway;
     }
 
     /// Replaces the mission with `tasks`, started on the next cycle. The map, the frontier
@@ -471,15 +486,28 @@ impl Sequencer {
         events: &mut Vec<Event>,
     ) -> Option<PoseNed> {
         let p = self.params;
+        // Distance from the boat to the nearest obstacle [m] (cell centres).
+        let clearance = nav
+            .cost()
+            .cell_at(pose.x_m, pose.y_m)
+            .map_or(0.0, |i| nav.cost().distance_m(i));
         match nav.path_to(now, pose, goal) {
             Ok(path) => {
                 self.no_path_since = None;
                 let here = PointNed::new(pose.x_m, pose.y_m);
+                let d_goal = goal.distance_m(here);
+                let open = ((clearance - 0.6) / 0.4).clamp(0.0, 1.0)
+                    * ((d_goal - 1.5) / 1.5).clamp(0.0, 1.0);
+                // A boat that cannot sway turns in wide arcs: it keeps the slow look-ahead.
+                let extra = if self.can_sway {
+                    p.open_water_lookahead_m
+                } else {
+                    0.0
+                };
+                let lookahead = p.lookahead_m + open * extra;
                 // The whole path each cycle (segment 0): it is replanned at ≥ 2 Hz, so a
                 // segment index would not outlive it.
-                let target =
-                    setpoint(&path.points, here, p.lookahead_m, 0).map_or(goal, |s| s.point);
-                let d_goal = goal.distance_m(here);
+                let target = setpoint(&path.points, here, lookahead, 0).map_or(goal, |s| s.point);
                 let d_target = target.distance_m(here);
                 let los = if d_target > 0.2 {
                     los_heading(pose, target.x_m, target.y_m).unwrap_or(pose.psi_rad)

@@ -132,36 +132,48 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let maps = map_sources(&args.maps)?;
     let modes = modes(&args.modes)?;
-    // The same berths for every mode: berth k lies on map k mod M.
+    // The same berths for every mode: berth k lies on map k mod M, or, when that map has no
+    // room left (a map without quays has none), on the next map that has, so every mode runs
+    // n scenarios whenever the maps hold n berths in all.
     let mut jobs: Vec<Scenario> = Vec::new();
     let mut per_map: Vec<Vec<autopilot::frames::PoseNed>> = Vec::new();
     for (mi, m) in maps.iter().enumerate() {
         let s = base(m, Mode::Fixed, args.seed, args.time_limit_s);
         let site = runner::load_site(&s).map_err(|e| anyhow::anyhow!("{e}"))?;
-        let count = (args.n + maps.len() - 1 - mi) / maps.len();
+        let fair = (args.n + maps.len() - 1 - mi) / maps.len();
+        // The berths of a seed are a prefix-stable sequence: asking for n keeps the first ones.
         let berths = bench::random_berths(
             &site,
             site.info.start,
             0.274,
-            count,
+            args.n,
             args.seed.wrapping_add(mi as u64),
         );
-        if berths.len() < count {
+        if berths.len() < fair {
             eprintln!(
-                "warning: map {} has room for only {} of {} berths",
+                "warning: map {} has room for only {} of {} berths; the others go to the other maps",
                 s.name,
                 berths.len(),
-                count
+                fair
             );
         }
         per_map.push(berths);
     }
+    let mut cursor = vec![0usize; maps.len()];
+    let mut assigned: Vec<(usize, autopilot::frames::PoseNed)> = Vec::new();
+    for k in 0..args.n {
+        let pick = (0..maps.len())
+            .map(|o| (k + o) % maps.len())
+            .find(|&mi| cursor[mi] < per_map[mi].len());
+        let Some(mi) = pick else {
+            eprintln!("warning: the maps hold only {k} berths of {}", args.n);
+            break;
+        };
+        assigned.push((mi, per_map[mi][cursor[mi]]));
+        cursor[mi] += 1;
+    }
     for &mode in &modes {
-        for k in 0..args.n {
-            let mi = k % maps.len();
-            let Some(b) = per_map[mi].get(k / maps.len()) else {
-                continue;
-            };
+        for (k, &(mi, b)) in assigned.iter().enumerate() {
             let mut s = base(
                 &maps[mi],
                 mode,
