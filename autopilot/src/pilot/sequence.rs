@@ -50,7 +50,10 @@ pub struct DockParams {
     /// Extra look-ahead in open water [m]: the PD law's speed grows with the look-ahead, so
     /// the boat crosses open water faster and slows to [`DockParams::lookahead_m`] where an
     /// obstacle is within 0.6 m, or the goal within 1.5 m (guidance: speed reduced near obstacles
-    /// and near the goal). Only for modes that can sway.
+    /// and near the goal). Only for modes that can sway. Off (0) by default: at the higher
+    /// speed a low obstacle seen at the ultrasonic sensors' 1 m is not avoided in time
+    /// (sim/tests/low_obstacle.rs touches it with 0.4 m); with 0.8 m the bench's far harbour
+    /// berths dock ~40 s sooner.
     pub open_water_lookahead_m: f64,
     /// A transit goal counts as reached within this [m].
     pub reached_m: f64,
@@ -72,7 +75,7 @@ impl Default for DockParams {
             max_drift_m: 0.2,
             max_tries: 3,
             lookahead_m: 0.8,
-            open_water_lookahead_m: 0.8,
+            open_water_lookahead_m: 0.0,
             reached_m: 0.25,
             no_path_timeout_s: 30.0,
         }
