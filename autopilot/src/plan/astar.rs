@@ -243,9 +243,9 @@ impl GridAstar {
         hi + (SQRT_2 - 1.0) * lo
     }
 
-    /// Finds an optimal path from cell `start` to cell `goal` over the weights of `weight`
-    /// (loaded first, as [`GridAstar::prepare`]); the cells are then available from
-    /// [`GridAstar::path`] (start first).
+    /// Finds an optimal path from cell `start` to cell `goal` over the weights of `weight`,
+    /// asked cell by cell as the search reaches them (a short query costs little however
+    /// large the grid); the cells are then available from [`GridAstar::path`] (start first).
     ///
     /// # Errors
     /// [`SearchError`] when start or goal is outside the grid or blocked, or no path exists.
@@ -263,8 +263,110 @@ impl GridAstar {
         if goal >= n {
             return Err(SearchError::GoalOutside(goal, n));
         }
-        self.prepare(weight);
-        self.search_prepared(start, goal)
+        let blocked = |w: f64| !(w > 0.0 && w < f64::INFINITY);
+        if blocked(weight.weight(start)) {
+            return Err(SearchError::StartBlocked(start));
+        }
+        if blocked(weight.weight(goal)) {
+            return Err(SearchError::GoalBlocked(goal));
+        }
+        match self.run_lazy(weight, start, goal) {
+            Some((goal_slot, stats)) => {
+                self.build_path(goal_slot);
+                Ok(stats)
+            }
+            None => Err(SearchError::Unreachable),
+        }
+    }
+
+    /// The search loop asking `weight` as it goes (bounds and corner tests per neighbour);
+    /// visits and slots use padded indices like [`GridAstar::run`].
+    fn run_lazy<W: CellWeight>(
+        &mut self,
+        weight: &W,
+        start: usize,
+        goal: usize,
+    ) -> Option<(usize, SearchStats)> {
+        let h_scale = weight.min_weight().max(f64::MIN_POSITIVE);
+        let (rows, cols) = (self.rows as isize, self.cols as isize);
+        let stride = self.stride as isize;
+        let (ps, pg) = (self.padded(start), self.padded(goal));
+        let Self {
+            slot, visits, heap, ..
+        } = self;
+        heap.clear();
+        visits.clear();
+        let (gr, gc) = ((goal as isize) / cols, (goal as isize) % cols);
+        let (sr, sc) = ((start as isize) / cols, (start as isize) % cols);
+        visits.push(Visit {
+            g: 0.0,
+            cell: ps as u32,
+            parent: 0,
+        });
+        slot[ps] = 0;
+        heap.push(heap::key(Self::octile(sr, sc, gr, gc) * h_scale, 0.0, 0));
+        let mut expanded = 0usize;
+        while let Some(k) = heap.pop() {
+            let cur_slot = heap::index(k) as usize;
+            let Visit { g, cell, .. } = visits[cur_slot];
+            if g == f64::NEG_INFINITY {
+                continue;
+            }
+            visits[cur_slot].g = f64::NEG_INFINITY;
+            expanded += 1;
+            let cur = cell as usize;
+            if cur == pg {
+                return Some((cur_slot, SearchStats { cost: g, expanded }));
+            }
+            let r = cur as isize / stride - 1;
+            let c = cur as isize % stride - 1;
+            let half_w = 0.5 * weight.weight((r * cols + c) as usize);
+            // Orthogonal passability, needed for the corner-cutting rule of the diagonals.
+            let mut open4 = [false; 4];
+            for (k, &(dr, dc, step)) in MOVES.iter().enumerate() {
+                let (nr, nc) = (r + dr, c + dc);
+                if nr < 0 || nc < 0 || nr >= rows || nc >= cols {
+                    continue;
+                }
+                if k >= 4 {
+                    let (a, b) = CORNERS[k - 4];
+                    if !(open4[a] && open4[b]) {
+                        continue;
+                    }
+                }
+                let w_nb = weight.weight((nr * cols + nc) as usize);
+                if !(w_nb > 0.0 && w_nb < f64::INFINITY) {
+                    continue;
+                }
+                if k < 4 {
+                    open4[k] = true;
+                }
+                let g_nb = g + step * (half_w + 0.5 * w_nb);
+                let nb = ((nr + 1) * stride + nc + 1) as usize;
+                let s = slot[nb] as usize;
+                let known = visits.get(s).is_some_and(|v| v.cell as usize == nb);
+                let target = if known {
+                    // Closed (−∞) never improves.
+                    if g_nb >= visits[s].g {
+                        continue;
+                    }
+                    visits[s].g = g_nb;
+                    visits[s].parent = cur_slot as u32;
+                    s
+                } else {
+                    slot[nb] = visits.len() as u32;
+                    visits.push(Visit {
+                        g: g_nb,
+                        cell: nb as u32,
+                        parent: cur_slot as u32,
+                    });
+                    visits.len() - 1
+                };
+                let f = g_nb + Self::octile(nr, nc, gr, gc) * h_scale;
+                heap.push(heap::key(f, g_nb, target as u32));
+            }
+        }
+        None
     }
 
     /// Finds an optimal path from cell `start` to cell `goal` over the weights loaded by the
@@ -480,6 +582,59 @@ mod tests {
         }
         fn min_weight(&self) -> f64 {
             self.0.iter().copied().fold(f64::INFINITY, f64::min)
+        }
+    }
+
+    #[test]
+    fn lazy_and_prepared_searches_agree() {
+        // The same queries on random weighted and on plain grids: asked cell by cell
+        // (`search`) and loaded first (`prepare` + `search_prepared`) give the same cost
+        // (tolerance 1e-9 cells) or the same error, and paths of that cost.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let (rows, cols) = (23, 31);
+        for case in 0..40 {
+            let uniform = case % 2 == 0;
+            let w: Vec<f64> = (0..rows * cols)
+                .map(|_| match (rng.random_bool(0.25), uniform) {
+                    (true, _) => f64::INFINITY,
+                    (false, true) => 1.0,
+                    (false, false) => rng.random_range(1.0..6.0),
+                })
+                .collect();
+            let weights = Weights(w.clone());
+            let (mut lazy, mut loaded) = (GridAstar::new(rows, cols), GridAstar::new(rows, cols));
+            loaded.prepare(&weights);
+            for _ in 0..10 {
+                let (s, g) = (
+                    rng.random_range(0..rows * cols),
+                    rng.random_range(0..rows * cols),
+                );
+                let a = lazy.search(&weights, s, g);
+                let b = loaded.search_prepared(s, g);
+                match (a, b) {
+                    (Ok(a), Ok(b)) => {
+                        assert!((a.cost - b.cost).abs() < 1e-9, "case {case}: {a:?} {b:?}");
+                        for p in [lazy.path(), loaded.path()] {
+                            let c: f64 = p
+                                .windows(2)
+                                .map(|e| {
+                                    let diag =
+                                        e[0] / cols != e[1] / cols && e[0] % cols != e[1] % cols;
+                                    let step = if diag { SQRT_2 } else { 1.0 };
+                                    step * 0.5 * (w[e[0]] + w[e[1]])
+                                })
+                                .sum();
+                            assert!(
+                                (c - a.cost).abs() < 1e-9,
+                                "case {case}: path {c} vs {}",
+                                a.cost
+                            );
+                        }
+                    }
+                    (a, b) => assert_eq!(a.map(|x| x.cost), b.map(|x| x.cost), "case {case}"),
+                }
+            }
         }
     }
 

@@ -213,7 +213,18 @@ impl Planner {
             inner: &weights,
             start: s,
         };
-        let stats = self.astar.search(&start_ok, s, g).map_err(|e| match e {
+        // A long query reaches most of the grid: loading every weight first (one pass) and
+        // searching on the loaded grid is faster then; a short one asks only the cells it
+        // reaches. Both are the same exact search.
+        let (dr, dc) = ((s / cols).abs_diff(g / cols), (s % cols).abs_diff(g % cols));
+        let far = 16 * (dr * dr + dc * dc) >= rows * cols;
+        let result = if far {
+            self.astar.prepare(&start_ok);
+            self.astar.search_prepared(s, g)
+        } else {
+            self.astar.search(&start_ok, s, g)
+        };
+        let stats = result.map_err(|e| match e {
             SearchError::Unreachable | SearchError::GoalBlocked(_) => PlanError::Unreachable,
             SearchError::StartBlocked(_) => PlanError::StartInObstacle(from.x_m, from.y_m),
             SearchError::StartOutside(..) => PlanError::StartOutside(from.x_m, from.y_m),
