@@ -34,8 +34,9 @@ pub struct Args {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
-    /// Simulated time limit of each scenario [s].
-    #[arg(long, default_value_t = 300.0)]
+    /// Simulated time limit of each scenario [s] (the scenario files' usual 600 s: with an
+    /// unknown map the far harbour berths take 310-315 s, after a detour into a dead end).
+    #[arg(long, default_value_t = 600.0)]
     time_limit_s: f64,
     /// Folder for bench.json and bench.png.
     #[arg(long, default_value = "bench-report")]
