@@ -431,3 +431,67 @@ fn sagging_battery_returns_home_then_holds() {
     let s = rig.stop();
     assert_eq!(s.contacts, 0, "no hull contact");
 }
+
+/// Arms and starts a guided go-to 6 m north of (10, 10), then lets the boat get under way.
+fn under_way(rig: &mut Rig) {
+    rig.gs.wait_heartbeat(Duration::from_secs(5)).unwrap();
+    assert_eq!(rig.gs.param_set("FS_GCS_ENABLE", 0.0).unwrap(), 0.0);
+    rig.gs.arm_when_ready(Duration::from_secs(10)).unwrap();
+    let r = rig
+        .gs
+        .command_int(
+            192,
+            FRAME_LOCAL_NED,
+            [-1.0, 0.0, 0.0, f32::NAN],
+            [local(16.0), local(10.0)],
+            0.0,
+        )
+        .unwrap();
+    assert_eq!(r, 0, "{:?}", rig.gs.texts());
+    rig.gs.pump(Duration::from_secs(3));
+    assert_eq!(last_custom_mode(&rig.gs), Some(5), "guided");
+}
+
+#[test]
+fn simulator_gone_means_pose_lost_and_boat_link_lost_and_the_daemon_holds() {
+    let start = autopilot::frames::PoseNed::new(10.0, 10.0, 0.0);
+    let mut rig = Rig::start("sitl-links-lost", "open", start);
+    under_way(&mut rig);
+    // The boat side goes away: no more ODOMETRY, no more firmware heartbeats.
+    rig.stop.store(true, Ordering::Relaxed);
+    rig.sim.take().unwrap().join().unwrap();
+    rig.wait_text("Pose: no measurement for 1 s", Duration::from_secs(4));
+    rig.wait_text("Boat link: lost", Duration::from_secs(6));
+    rig.gs.pump(Duration::from_millis(1500));
+    let texts = rig.gs.texts();
+    assert!(
+        texts
+            .iter()
+            .any(|t| t.starts_with("Failsafe: boat link lost; holding")),
+        "{texts:?}"
+    );
+    assert_eq!(
+        last_custom_mode(&rig.gs),
+        Some(2),
+        "Hold after the boat link was lost"
+    );
+    rig.daemon.take().unwrap().stop().unwrap();
+}
+
+#[test]
+fn daemon_gone_means_the_firmware_watchdog_stops_the_thrusters() {
+    let start = autopilot::frames::PoseNed::new(10.0, 10.0, 0.0);
+    let mut rig = Rig::start("sitl-daemon-gone", "open", start);
+    under_way(&mut rig);
+    // The daemon goes away while the boat is under way; the firmware keeps running.
+    rig.daemon.take().unwrap().stop().unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    rig.stop.store(true, Ordering::Relaxed);
+    let s = rig.sim.take().unwrap().join().unwrap();
+    assert!(
+        s.watchdog_trips >= 1,
+        "the firmware's 0.5 s command watchdog never tripped: {s:?}"
+    );
+    assert!(s.commands_applied > 0, "{s:?}");
+    assert_eq!(s.contacts, 0);
+}
