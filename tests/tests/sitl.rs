@@ -336,22 +336,9 @@ fn sagging_battery_returns_home_then_holds() {
         ..Electrics::default()
     };
     let mut rig = Rig::start_with("sitl-battery", "open", start, electrics);
-    rig.gs.wait_heartbeat(Duration::from_secs(5)).unwrap();
-    // The test station sends no heartbeats: only the battery failsafes here.
-    assert_eq!(rig.gs.param_set("FS_GCS_ENABLE", 0.0).unwrap(), 0.0);
-    rig.gs.arm_when_ready(Duration::from_secs(10)).unwrap();
-    // A guided go-to 7 m north (DO_REPOSITION, LOCAL_NED m × 1e4).
-    let r = rig
-        .gs
-        .command_int(
-            192,
-            FRAME_LOCAL_NED,
-            [-1.0, 0.0, 0.0, f32::NAN],
-            [local(17.0), local(10.0)],
-            0.0,
-        )
-        .unwrap();
-    assert_eq!(r, 0, "{:?}", rig.gs.texts());
+    // The test station sends no heartbeats: only the battery failsafes here (`under_way`
+    // switches the ground-station failsafe off).
+    under_way(&mut rig);
     rig.wait_text("Failsafe: battery low", Duration::from_secs(30));
     rig.gs.pump(Duration::from_millis(1500));
     let texts = rig.gs.texts().concat();
@@ -432,7 +419,8 @@ fn sagging_battery_returns_home_then_holds() {
     assert_eq!(s.contacts, 0, "no hull contact");
 }
 
-/// Arms and starts a guided go-to 6 m north of (10, 10), then lets the boat get under way.
+/// With the ground-station failsafe off (the test station sends no heartbeats), arms and starts a
+/// guided go-to 6 m north of (10, 10), then lets the boat get under way for 3 s.
 fn under_way(rig: &mut Rig) {
     rig.gs.wait_heartbeat(Duration::from_secs(5)).unwrap();
     assert_eq!(rig.gs.param_set("FS_GCS_ENABLE", 0.0).unwrap(), 0.0);
