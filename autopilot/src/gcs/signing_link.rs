@@ -386,17 +386,15 @@ mod tests {
     }
 
     /// Every STATUSTEXT chunk in `out`, joined (long texts go out in 50-byte chunks).
-    fn texts(out: &[Outbound]) -> Vec<String> {
-        let joined: String = out
-            .iter()
+    fn text(out: &[Outbound]) -> String {
+        out.iter()
             .filter_map(|o| match o {
                 Outbound::Message(MavMessage::STATUSTEXT(t)) => {
                     Some(t.text.to_str().unwrap_or("").to_owned())
                 }
                 _ => None,
             })
-            .collect();
-        vec![joined]
+            .collect()
     }
 
     #[test]
@@ -411,9 +409,7 @@ mod tests {
             "no key yet: SETUP_SIGNING over the open link"
         );
         assert!(g.signing().enabled());
-        assert!(texts(&out)
-            .iter()
-            .any(|t| t.starts_with("Signing: key set")));
+        assert!(text(&out).starts_with("Signing: key set"));
         let stored = g.take_persist().signing.expect("the key is persisted");
         assert!(stored.contains(&k.to_hex()));
 
@@ -422,11 +418,9 @@ mod tests {
         let (a, out) = handle(&mut g, &frame_of(param_set(0.3), None), 1);
         assert_eq!(a, Admission::Refused(Refusal::Unsigned));
         assert!(
-            texts(&out)
-                .iter()
-                .any(|t| t.contains("refused 1 frame(s), first unsigned msg 23 from 255/190")),
-            "{:?}",
-            texts(&out)
+            text(&out).contains("refused 1 frame(s), first unsigned msg 23 from 255/190"),
+            "{}",
+            text(&out)
         );
         let wrong = frame_of(param_set(0.3), Some((&key(8), ts + 10)));
         assert_eq!(
@@ -468,9 +462,7 @@ mod tests {
         let (a, out) = handle(&mut g, &off, 2);
         assert_eq!(a, Admission::Signed);
         assert!(!g.signing().enabled());
-        assert!(texts(&out)
-            .iter()
-            .any(|t| t.starts_with("Signing: disabled")));
+        assert!(text(&out).starts_with("Signing: disabled"));
         assert_eq!(
             handle(&mut g, &frame_of(param_set(0.2), None), 3).0,
             Admission::Open
