@@ -686,7 +686,25 @@ impl GroundStation {
             .count()
     }
 
-    /// STATUSTEXT lines received so far.
+    /// STATUSTEXT lines received so far, a long one's chunks (same non-zero `id`) joined in
+    /// the order they arrived.
+    #[must_use]
+    pub fn lines(&self) -> Vec<String> {
+        let mut lines: Vec<(u16, String)> = Vec::new();
+        for r in &self.log {
+            if let Some(MavMessage::STATUSTEXT(s)) = &r.frame.message {
+                let chunk = s.text.to_str().unwrap_or("");
+                match lines.iter_mut().find(|(id, _)| s.id != 0 && *id == s.id) {
+                    Some((_, line)) => line.push_str(chunk),
+                    None => lines.push((s.id, chunk.to_owned())),
+                }
+            }
+        }
+        lines.into_iter().map(|(_, l)| l).collect()
+    }
+
+    /// STATUSTEXT chunks received so far (a line longer than 50 characters comes in several:
+    /// see [`GroundStation::lines`]).
     #[must_use]
     pub fn texts(&self) -> Vec<String> {
         self.log

@@ -5,137 +5,19 @@
 //! QGC's order ending in a waypoint with a 90° yaw, Auto, MISSION_CURRENT advancing, "Dock: complete"
 //! and the reported final pose within the dock tolerance.
 //! Real time: each dock takes about a minute (`SAUCER_SITL_SPEEDUP=K` runs simulator and daemon
-//! K times faster, to try `--speedup` by hand; CI runs real time).
+//! K times faster, to try `--speedup` by hand; CI runs real time). The rig is
+//! `saucer_tests::sitl`.
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use autopilot::frames::wrap_pi;
 use autopilot::world::{Cell, Terrain};
 use mav_dialect::saucer::*;
-use saucer_tests::daemon::{temp_dir, Daemon, Options};
-use saucer_tests::GroundStation;
+use saucer_tests::sitl::{
+    global_wp, last_custom_mode, last_position, local, under_way, Rig, DOCK, FRAME_LOCAL_NED,
+};
 use sim::boatlink::Electrics;
-use sim::sitl::{BoatPortSpec, Sitl, SitlConfig, SitlSummary};
-use sim::World;
-use std::net::{SocketAddr, UdpSocket};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
-use std::thread::JoinHandle;
+use std::sync::atomic::Ordering;
 use std::time::Duration;
-
-fn free_port() -> SocketAddr {
-    UdpSocket::bind(("127.0.0.1", 0))
-        .unwrap()
-        .local_addr()
-        .unwrap()
-}
-
-struct Rig {
-    gs: GroundStation,
-    daemon: Option<Daemon>,
-    stop: Arc<AtomicBool>,
-    sim: Option<JoinHandle<SitlSummary>>,
-    world: World,
-}
-
-impl Rig {
-    fn start(name: &str, map: &str, start: autopilot::frames::PoseNed) -> Rig {
-        Self::start_with(name, map, start, Electrics::default())
-    }
-
-    fn start_with(
-        name: &str,
-        map: &str,
-        start: autopilot::frames::PoseNed,
-        electrics: Electrics,
-    ) -> Rig {
-        let dir = temp_dir(name);
-        let speedup = std::env::var("SAUCER_SITL_SPEEDUP")
-            .ok()
-            .and_then(|s| s.parse::<f64>().ok())
-            .unwrap_or(1.0);
-        let (world, _) = World::bundled(map).unwrap();
-        let boat = free_port();
-        let pose = free_port();
-        let lidar = dir.join("lidar");
-        let cfg = SitlConfig {
-            world: world.clone(),
-            start,
-            seed: 5,
-            boat_port: BoatPortSpec::Udp(boat),
-            lidar_pty: lidar.clone(),
-            pose_to: Some(pose),
-            pose_rate_hz: 20.0,
-            duration_s: 0.0,
-            speedup,
-            electrics,
-        };
-        let stop = Arc::new(AtomicBool::new(false));
-        let s = stop.clone();
-        // The firmware-in-the-loop model is not Send: open it on its own thread.
-        let (ready_tx, ready_rx) = std::sync::mpsc::channel();
-        let sim = std::thread::spawn(move || {
-            let sitl = Sitl::open(cfg).unwrap();
-            ready_tx.send(()).unwrap();
-            sitl.run(&s).unwrap()
-        });
-        ready_rx.recv_timeout(Duration::from_secs(5)).unwrap();
-        let gs = GroundStation::bind().unwrap();
-        let daemon = Daemon::start(&Options {
-            gcs: vec![
-                format!("udpin:{pose}"),
-                format!("udpout:127.0.0.1:{}", gs.port().unwrap()),
-            ],
-            state_dir: dir.join("state"),
-            map: Some(map.to_owned()),
-            boat: Some(format!("udpout:{boat}")),
-            lidar: Some(lidar.to_str().unwrap().to_owned()),
-            speedup: Some(speedup),
-            ..Options::default()
-        });
-        Rig {
-            gs,
-            daemon: Some(daemon),
-            stop,
-            sim: Some(sim),
-            world,
-        }
-    }
-
-    fn stop(mut self) -> SitlSummary {
-        self.daemon.take().unwrap().stop().unwrap();
-        self.stop.store(true, Ordering::Relaxed);
-        self.sim.take().unwrap().join().unwrap()
-    }
-
-    /// Waits for a STATUSTEXT starting with `prefix`; fails early on an abort.
-    fn wait_text(&mut self, prefix: &str, timeout: Duration) -> String {
-        let p = prefix.to_owned();
-        self.gs
-            .expect(prefix, timeout, |f| match &f.message {
-                Some(MavMessage::STATUSTEXT(t)) => {
-                    let text = t.text.to_str().unwrap_or("").to_owned();
-                    assert!(!text.contains("aborted"), "{text}");
-                    text.starts_with(&p).then_some(text)
-                }
-                _ => None,
-            })
-            .unwrap_or_else(|e| panic!("{e}; texts so far: {:?}", self.gs.texts()))
-    }
-}
-
-impl Drop for Rig {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
-    }
-}
-
-/// Local NED metres as a mission item's LOCAL_NED x / y (m × 1e4).
-fn local(m: f64) -> i32 {
-    (m * 1e4).round() as i32
-}
-
-const DOCK: u16 = 45_100;
-const FRAME_LOCAL_NED: u8 = 1;
 
 #[test]
 fn guided_dock_completes_over_the_real_links() {
@@ -214,28 +96,6 @@ fn guided_dock_completes_over_the_real_links() {
     assert!(s.watchdog_trips == 0, "the firmware watchdog never tripped");
 }
 
-/// A waypoint in GLOBAL_RELATIVE_ALT_INT placed through the daemon's default origin.
-fn global_wp(seq: u16, north_m: f64, east_m: f64, yaw_deg: f32) -> mission::wire::ItemInt {
-    use mission::wire::{cmd, frame, ItemInt};
-    let origin = mission::FlatEarth::new(
-        mav_dialect::units::deg_to_rad(63.4389),
-        mav_dialect::units::deg_to_rad(10.3996),
-    );
-    let (lat, lon) = origin.to_geodetic(mission::PointNed::new(north_m, east_m));
-    ItemInt {
-        seq,
-        current: u8::from(seq == 0),
-        frame: frame::GLOBAL_RELATIVE_ALT_INT,
-        command: cmd::NAV_WAYPOINT,
-        autocontinue: 1,
-        param4: yaw_deg,
-        x: mav_dialect::units::rad_to_deg_e7(lat).unwrap(),
-        y: mav_dialect::units::rad_to_deg_e7(lon).unwrap(),
-        mission_type: 0,
-        ..ItemInt::default()
-    }
-}
-
 #[test]
 fn auto_mission_ending_in_a_dock_waypoint_docks() {
     let start = autopilot::frames::PoseNed::new(10.0, 10.0, 0.0);
@@ -305,22 +165,6 @@ fn auto_mission_ending_in_a_dock_waypoint_docks() {
     assert!(eh < 3.0, "ATTITUDE yaw {eh:.2} deg off (tolerance 3 deg)");
     let s = rig.stop();
     assert_eq!(s.contacts, 0, "no hull contact");
-}
-
-/// The custom mode of the last HEARTBEAT heard.
-fn last_custom_mode(gs: &GroundStation) -> Option<u32> {
-    gs.log.iter().rev().find_map(|r| match &r.frame.message {
-        Some(MavMessage::HEARTBEAT(h)) => Some(h.custom_mode),
-        _ => None,
-    })
-}
-
-/// The last LOCAL_POSITION_NED heard (north, east) [m].
-fn last_position(gs: &GroundStation) -> Option<(f64, f64)> {
-    gs.log.iter().rev().find_map(|r| match &r.frame.message {
-        Some(MavMessage::LOCAL_POSITION_NED(p)) => Some((f64::from(p.x), f64::from(p.y))),
-        _ => None,
-    })
 }
 
 #[test]
@@ -417,27 +261,6 @@ fn sagging_battery_returns_home_then_holds() {
     assert!(v < 9.9, "SYS_STATUS reports the sagging pack: {v:.2} V");
     let s = rig.stop();
     assert_eq!(s.contacts, 0, "no hull contact");
-}
-
-/// With the ground-station failsafe off (the test station sends no heartbeats), arms and starts a
-/// guided go-to 6 m north of (10, 10), then lets the boat get under way for 3 s.
-fn under_way(rig: &mut Rig) {
-    rig.gs.wait_heartbeat(Duration::from_secs(5)).unwrap();
-    assert_eq!(rig.gs.param_set("FS_GCS_ENABLE", 0.0).unwrap(), 0.0);
-    rig.gs.arm_when_ready(Duration::from_secs(10)).unwrap();
-    let r = rig
-        .gs
-        .command_int(
-            192,
-            FRAME_LOCAL_NED,
-            [-1.0, 0.0, 0.0, f32::NAN],
-            [local(16.0), local(10.0)],
-            0.0,
-        )
-        .unwrap();
-    assert_eq!(r, 0, "{:?}", rig.gs.texts());
-    rig.gs.pump(Duration::from_secs(3));
-    assert_eq!(last_custom_mode(&rig.gs), Some(5), "guided");
 }
 
 #[test]
