@@ -40,29 +40,7 @@ impl Constrained {
         } else {
             mode
         };
-        let p2 = config.layout.position_body_m(1);
-        let p3 = config.layout.position_body_m(2);
-        let units = if combined(mode) {
-            // Superposed stern thruster on the mid-point (thesis 4.2.3: on the x-axis).
-            vec![Unit {
-                lx_m: 0.5 * (p2.0 + p3.0),
-                ly_m: 0.5 * (p2.1 + p3.1),
-                cost: 0.5,
-            }]
-        } else {
-            vec![
-                Unit {
-                    lx_m: p2.0,
-                    ly_m: p2.1,
-                    cost: 1.0,
-                },
-                Unit {
-                    lx_m: p3.0,
-                    ly_m: p3.1,
-                    cost: 1.0,
-                },
-            ]
-        };
+        let units = stern_units(mode, &config);
         let problem = Problem::new(&config, has_bow(mode), &units)?;
         Ok(Self {
             mode,
@@ -88,12 +66,13 @@ impl Constrained {
         }
     }
 
-    fn finish(&self, command: ThrusterCommand, outcome: Outcome, pieces: u8) -> Allocation {
+    fn finish(&self, command: ThrusterCommand, outcome: Outcome, pieces: (u8, u8)) -> Allocation {
         Allocation {
             tau_achieved: self.config.layout.force_of(&command),
             command,
             outcome,
-            solver_calls: pieces,
+            solver_calls: pieces.0,
+            clarabel_calls: pieces.1,
         }
     }
 
@@ -223,6 +202,7 @@ impl Constrained {
             },
             units_n,
             cost: f64::INFINITY,
+            by_clarabel: false,
         }
     }
 
@@ -249,6 +229,33 @@ impl Constrained {
     }
 }
 
+/// The stern units of `mode`: two independent azimuths, or the combined pair (modes 3-4).
+pub(crate) fn stern_units(mode: Mode, config: &Config) -> Vec<Unit> {
+    let p2 = config.layout.position_body_m(1);
+    let p3 = config.layout.position_body_m(2);
+    if combined(mode) {
+        // Superposed stern thruster on the mid-point (thesis 4.2.3: on the x-axis).
+        vec![Unit {
+            lx_m: 0.5 * (p2.0 + p3.0),
+            ly_m: 0.5 * (p2.1 + p3.1),
+            cost: 0.5,
+        }]
+    } else {
+        vec![
+            Unit {
+                lx_m: p2.0,
+                ly_m: p2.1,
+                cost: 1.0,
+            },
+            Unit {
+                lx_m: p3.0,
+                ly_m: p3.1,
+                cost: 1.0,
+            },
+        ]
+    }
+}
+
 /// Per-call data derived from the previous command.
 struct Step {
     stern: [Option<SternPrev>; 2],
@@ -271,11 +278,11 @@ fn inside(w: &Window, (fx, fy): (f64, f64)) -> bool {
         && fx.hypot(fy) <= w.mag_hi_n + eps
 }
 
-fn combined(mode: Mode) -> bool {
+pub(crate) fn combined(mode: Mode) -> bool {
     matches!(mode, Mode::Mode3 | Mode::Mode4)
 }
 
-fn has_bow(mode: Mode) -> bool {
+pub(crate) fn has_bow(mode: Mode) -> bool {
     matches!(mode, Mode::Mode1 | Mode::Mode3)
 }
 
@@ -327,7 +334,7 @@ impl Allocator for Constrained {
             let outcome = Outcome::Rejected {
                 reason: RejectReason::NonFiniteTau,
             };
-            return self.finish(cmd, outcome, 0);
+            return self.finish(cmd, outcome, (0, 0));
         }
         let prev_ignored = previous.is_some() && valid_prev.is_none();
         let previous = valid_prev;
@@ -417,7 +424,7 @@ impl Allocator for Constrained {
                 let cmd = self.command_from(&ls, [sa, sb], &st);
                 self.halves = [sa, sb];
                 let outcome = self.solved_outcome(prev_ignored, scale);
-                return self.finish(cmd, outcome, 0);
+                return self.finish(cmd, outcome, (0, 0));
             }
         }
         let margin = if previous.is_some() {
@@ -428,6 +435,7 @@ impl Allocator for Constrained {
         let mut best: Option<(Solution, [f64; 2], bool)> = None;
         let mut first_error = None;
         let mut pieces = 0u8;
+        let mut by_clarabel = 0u8;
         let second = if units == 2 { 2 } else { 1 };
         for a in 0..2 {
             for b in 0..second {
@@ -445,6 +453,7 @@ impl Allocator for Constrained {
                 {
                     Ok(sol) => {
                         pieces += 1;
+                        by_clarabel += u8::from(sol.by_clarabel);
                         let better = match &best {
                             None => true,
                             Some((old, _, old_current)) => {
@@ -457,6 +466,7 @@ impl Allocator for Constrained {
                         }
                     }
                     Err(kind) => {
+                        by_clarabel += 1;
                         first_error.get_or_insert(kind);
                     }
                 }
@@ -466,7 +476,7 @@ impl Allocator for Constrained {
             let cmd = self.command_from(&sol, sigmas, &st);
             self.halves = sigmas;
             let outcome = self.solved_outcome(prev_ignored, scale);
-            return self.finish(cmd, outcome, pieces);
+            return self.finish(cmd, outcome, (pieces, by_clarabel));
         }
         // No piece solved: the better of the previous command and the projected least squares.
         let sigmas = [0, 1].map(|u| options[u][0].map_or(1.0, |(s, _)| s));
@@ -477,6 +487,7 @@ impl Allocator for Constrained {
                     bow_n: p.command.thrust_n[0],
                     units_n: [(0.0, 0.0); 2],
                     cost: 0.0,
+                    by_clarabel: false,
                 };
                 let mut keep = self.command_from(&held, sigmas, &st);
                 for i in 1..3 {
@@ -496,6 +507,6 @@ impl Allocator for Constrained {
             None => ls,
         };
         let reason = first_error.map_or(FallbackReason::Setup, FallbackReason::Solver);
-        self.finish(cmd, Outcome::Fallback { reason }, 0)
+        self.finish(cmd, Outcome::Fallback { reason }, (0, by_clarabel))
     }
 }

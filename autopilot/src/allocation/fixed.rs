@@ -107,6 +107,7 @@ impl Allocator for Fixed {
             command,
             outcome: out,
             solver_calls: 0,
+            clarabel_calls: 0,
         }
     }
 }

@@ -90,6 +90,14 @@ pub struct Config {
     /// τ_d is scaled down (keeping its direction) to at most this multiple of the largest
     /// attainable force before solving: `clarabel` reports absurd right-hand sides infeasible.
     pub tau_limit_factor: f64,
+    /// Try the dense interior-point fast path before `clarabel` (the two agree within their
+    /// tolerances; `false` only to measure or cross-check `clarabel` alone).
+    #[serde(default = "fast_path_default")]
+    pub fast_path: bool,
+}
+
+fn fast_path_default() -> bool {
+    true
 }
 
 impl Default for Config {
@@ -101,6 +109,7 @@ impl Default for Config {
             zero_thrust_n: 1e-4,
             switch_hysteresis: 0.02,
             tau_limit_factor: 10.0,
+            fast_path: true,
         }
     }
 }

@@ -28,10 +28,13 @@
 //! ```
 
 mod constrained;
+mod dense;
 mod fixed;
 mod limits;
 mod problem;
 mod sector;
+#[cfg(test)]
+mod tests_dense;
 #[cfg(test)]
 mod tests_modes;
 
@@ -230,10 +233,12 @@ pub struct Allocation {
     pub tau_achieved: ForceBody,
     /// How the command was found.
     pub outcome: Outcome,
-    /// Convex pieces (forward/reverse half combinations) handed to `clarabel` and solved in this
-    /// call; 0 when the closed form was optimal (fixed mode, or the unconstrained optimum lay
-    /// inside a piece).
+    /// Convex pieces (forward/reverse half combinations) solved in this call, by the dense
+    /// fast path or `clarabel`; 0 when the closed form was optimal (fixed mode, or the
+    /// unconstrained optimum lay inside a piece).
     pub solver_calls: u8,
+    /// Pieces handed to `clarabel` (solved or not) because the dense fast path gave up.
+    pub clarabel_calls: u8,
 }
 
 /// Why an allocator could not be built.

@@ -34,6 +34,9 @@ pub struct Args {
     /// Seed of the benchmark's random τ.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Benchmark: also measure every constrained mode with `clarabel` alone (no fast path).
+    #[arg(long, requires = "bench")]
+    clarabel_rows: bool,
 }
 
 /// The JSON printed for one allocation (the format).
@@ -58,7 +61,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         if n == 0 {
             bail!("--bench needs at least one sample");
         }
-        bench::run(n, args.seed)?;
+        bench::run(n, args.seed, args.clarabel_rows)?;
         return Ok(ExitCode::SUCCESS);
     }
     let tau = parse_tau(args.tau.as_deref().unwrap_or_default())?;

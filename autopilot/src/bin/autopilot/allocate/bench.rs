@@ -6,6 +6,11 @@
 //!   call, which is harsher than a controller's smooth demand;
 //! - *static*: no previous command, every forward/reverse combination is considered.
 //!
+//! Each constrained piece goes to the dense interior-point fast path first and to `clarabel`
+//! only if that gives up (`clarabel` column: pieces per call it handled); with
+//! `--clarabel-rows` every constrained mode is measured a second time with `clarabel` alone
+//! (solver `clarabel`), in the same run, for the before/after ratio on a shared machine.
+//!
 //! τ is drawn uniformly from |X|, |Y| ≤ 3 N and |N| ≤ 0.4 N·m, which covers attainable and
 //! unattainable demands (4 N is the largest surge of two stern thrusters at 2 N each).
 
@@ -27,14 +32,25 @@ struct Stats {
     max_thrust_violation_n: f64,
     max_angle_violation_deg: f64,
     mean_solver_calls: f64,
+    mean_clarabel_calls: f64,
 }
 
-fn measure(mode: Mode, n: usize, seed: u64, tracking: bool) -> anyhow::Result<Stats> {
-    let config = Config::default();
+fn measure(
+    mode: Mode,
+    n: usize,
+    seed: u64,
+    tracking: bool,
+    fast_path: bool,
+) -> anyhow::Result<Stats> {
+    let config = Config {
+        fast_path,
+        ..Config::default()
+    };
     let mut alloc = allocator_for(mode, config).context("building the allocator")?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut times = Vec::with_capacity(n);
     let (mut solved, mut fallbacks, mut rejected, mut calls) = (0usize, 0usize, 0usize, 0usize);
+    let mut clarabel_calls = 0usize;
     let (mut vt, mut va) = (0.0f64, 0.0f64);
     let mut prev: Option<Previous> = None;
     for _ in 0..n {
@@ -53,6 +69,7 @@ fn measure(mode: Mode, n: usize, seed: u64, tracking: bool) -> anyhow::Result<St
             _ => fallbacks += 1,
         }
         calls += usize::from(out.solver_calls);
+        clarabel_calls += usize::from(out.clarabel_calls);
         let v = violation(mode, &config, &out.command, p);
         vt = vt.max(v.thrust_n);
         va = va.max(v.angle_rad);
@@ -75,14 +92,16 @@ fn measure(mode: Mode, n: usize, seed: u64, tracking: bool) -> anyhow::Result<St
         max_thrust_violation_n: vt,
         max_angle_violation_deg: rad_to_deg(va),
         mean_solver_calls: calls as f64 / n as f64,
+        mean_clarabel_calls: clarabel_calls as f64 / n as f64,
     })
 }
 
-/// Runs the benchmark and prints one line per mode and scenario.
+/// Runs the benchmark and prints one line per mode, scenario and solver; with `clarabel_rows`
+/// the constrained modes are measured once more with `clarabel` alone.
 ///
 /// # Errors
 /// When an allocator cannot be built.
-pub fn run(n: usize, seed: u64) -> anyhow::Result<()> {
+pub fn run(n: usize, seed: u64, clarabel_rows: bool) -> anyhow::Result<()> {
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_else(|_| "unknown".into());
     println!(
         "allocation benchmark: {n} random τ per line, seed {seed}, load average {}",
@@ -92,9 +111,10 @@ pub fn run(n: usize, seed: u64) -> anyhow::Result<()> {
             .join(" ")
     );
     println!(
-        "{:<6} {:<9} {:>10} {:>9} {:>8} {:>9} {:>8} {:>12} {:>12} {:>7} {:>9}",
+        "{:<6} {:<9} {:<9} {:>10} {:>9} {:>8} {:>9} {:>8} {:>12} {:>12} {:>7} {:>9} {:>9}",
         "mode",
         "scenario",
+        "solver",
         "median_us",
         "p99_us",
         "solved%",
@@ -103,31 +123,49 @@ pub fn run(n: usize, seed: u64) -> anyhow::Result<()> {
         "max_dF_N",
         "max_dA_deg",
         "calls",
+        "clarabel",
         "x_fixed"
     );
+    let solvers: &[bool] = if clarabel_rows {
+        &[true, false]
+    } else {
+        &[true]
+    };
     for tracking in [true, false] {
         let scenario = if tracking { "tracking" } else { "static" };
-        let baseline = measure(Mode::Fixed, n, seed, tracking)?;
+        let baseline = measure(Mode::Fixed, n, seed, tracking, true)?;
         for mode in Mode::ALL {
-            let s = if mode == Mode::Fixed {
-                baseline.clone()
-            } else {
-                measure(mode, n, seed, tracking)?
-            };
-            println!(
-                "{:<6} {:<9} {:>10.2} {:>9.2} {:>8.3} {:>9} {:>8} {:>12.2e} {:>12.2e} {:>7.2} {:>9.1}",
-                mode.name(),
-                scenario,
-                s.median_us,
-                s.p99_us,
-                s.solved_pct,
-                s.fallbacks,
-                s.rejected,
-                s.max_thrust_violation_n,
-                s.max_angle_violation_deg,
-                s.mean_solver_calls,
-                s.median_us / baseline.median_us.max(1e-3),
-            );
+            for &fast in solvers {
+                if mode == Mode::Fixed && !fast {
+                    continue;
+                }
+                let s = if mode == Mode::Fixed {
+                    baseline.clone()
+                } else {
+                    measure(mode, n, seed, tracking, fast)?
+                };
+                let solver = match (mode, fast) {
+                    (Mode::Fixed, _) => "closed",
+                    (_, true) => "dense",
+                    (_, false) => "clarabel",
+                };
+                println!(
+                    "{:<6} {:<9} {:<9} {:>10.2} {:>9.2} {:>8.3} {:>9} {:>8} {:>12.2e} {:>12.2e} {:>7.2} {:>9.3} {:>9.1}",
+                    mode.name(),
+                    scenario,
+                    solver,
+                    s.median_us,
+                    s.p99_us,
+                    s.solved_pct,
+                    s.fallbacks,
+                    s.rejected,
+                    s.max_thrust_violation_n,
+                    s.max_angle_violation_deg,
+                    s.mean_solver_calls,
+                    s.mean_clarabel_calls,
+                    s.median_us / baseline.median_us.max(1e-3),
+                );
+            }
         }
     }
     println!(
