@@ -9,8 +9,8 @@
 //! covariance from the Hessian and a [`Status`]: a poor match score or a jump beyond a bound
 //! is reported (and not trusted) rather than silently accepted; the failsafes read it.
 //!
-//! Pure core: no IO, no clock. Integration into the daemon and the scenario runner
-//! (`pose = "slam"`) is not done here.
+//! Pure core: no IO, no clock. The scenario runner's `pose = "slam"` (sim crate,
+//! `runner::slam_source`) feeds it each lidar revolution; the daemon does not use it yet.
 
 mod correlative;
 mod grid;
@@ -336,14 +336,9 @@ impl Slam {
                 map_updated: true,
             };
         }
-        let mut estimate = prediction;
-        for grid in self.levels.iter().rev() {
-            match matcher::gauss_newton(grid, &points, estimate, self.config.iterations) {
-                Some(p) => estimate = p,
-                None => return self.fail(prediction, Status::Degenerate, 0.0),
-            }
-        }
-        let n = matcher::normal_equations(&self.levels[0], &points, estimate);
+        let Some((estimate, n)) = self.gauss_newton(&points, prediction) else {
+            return self.fail(prediction, Status::Degenerate, 0.0);
+        };
         let score = score(&n, points.len());
         let jump_m = estimate.distance_m(prediction);
         let jump_rad = wrap_pi(estimate.psi_rad - prediction.psi_rad).abs();
@@ -374,6 +369,31 @@ impl Slam {
             status: Status::Tracked,
             map_updated,
         }
+    }
+
+    /// The coarse-to-fine Gauss–Newton match of body-frame points from `start` against the
+    /// current map, without changing anything (what [`Self::update`] does before its checks):
+    /// the pose and its score (see [`SlamConfig::min_score`]); `None` when the normal equations
+    /// are singular. For benchmarks and diagnostics beside [`correlative_match`].
+    #[must_use]
+    pub fn match_points(&self, points_body: &[[f64; 2]], start: PoseNed) -> Option<(PoseNed, f64)> {
+        self.gauss_newton(points_body, start)
+            .map(|(p, n)| (p, score(&n, points_body.len())))
+    }
+
+    fn gauss_newton(
+        &self,
+        points_body: &[[f64; 2]],
+        start: PoseNed,
+    ) -> Option<(PoseNed, matcher::Normal)> {
+        let mut estimate = start;
+        for grid in self.levels.iter().rev() {
+            estimate = matcher::gauss_newton(grid, points_body, estimate, self.config.iterations)?;
+        }
+        Some((
+            estimate,
+            matcher::normal_equations(&self.levels[0], points_body, estimate),
+        ))
     }
 
     fn fail(&mut self, prediction: PoseNed, status: Status, score: f64) -> Outcome {

@@ -2,10 +2,12 @@
 //! and the figures (`map.png`, `pose.png`, `thrust.png`), written into one folder.
 
 pub mod figures;
+pub mod slam;
 pub mod summary;
 pub mod trace;
 
 pub use figures::{BerthMark, CellClass, MapFigure, Truth};
+pub use slam::SlamSummary;
 pub use summary::{percentile, CycleCpu, DockResult, Outcome, Report};
 pub use trace::{Sample, Trace};
 

@@ -108,17 +108,23 @@ pub struct Report {
     /// a dock without heading or side, an unused geofence, …), in words; empty when all was done.
     #[serde(default)]
     pub notes: Vec<String>,
+    /// SLAM accuracy when the run's pose source was SLAM (`pose = "slam"`), else null.
+    #[serde(default)]
+    pub slam: Option<super::SlamSummary>,
 }
 
 impl Report {
-    /// The report as JSON without the measured timing keys (`cycle_cpu_us`, `wall_time_s`):
-    /// what must be identical for the same seed.
+    /// The report as JSON without the measured timing keys (`cycle_cpu_us`, `wall_time_s`,
+    /// `slam.revolution_cpu_us`): what must be identical for the same seed.
     #[must_use]
     pub fn deterministic_json(&self) -> serde_json::Value {
         let mut v = serde_json::to_value(self).unwrap_or(serde_json::Value::Null);
         if let Some(o) = v.as_object_mut() {
             o.remove("cycle_cpu_us");
             o.remove("wall_time_s");
+            if let Some(slam) = o.get_mut("slam").and_then(|s| s.as_object_mut()) {
+                slam.remove("revolution_cpu_us");
+            }
         }
         v
     }
@@ -168,6 +174,7 @@ mod tests {
             events: vec![],
             counters: Default::default(),
             notes: vec!["speed change at item 2 not supported".into()],
+            slam: None,
         };
         let v = serde_json::to_value(&r).unwrap();
         for k in [
@@ -180,6 +187,7 @@ mod tests {
             "explored_fraction",
             "cycle_cpu_us",
             "notes",
+            "slam",
         ] {
             assert!(v.get(k).is_some(), "missing {k}");
         }
@@ -191,5 +199,32 @@ mod tests {
         let d = r.deterministic_json();
         assert!(d.get("cycle_cpu_us").is_none() && d.get("wall_time_s").is_none());
         assert_eq!(d["contacts"], 0);
+        assert!(v["slam"].is_null(), "a truth run has \"slam\": null");
+        let with_slam = Report {
+            slam: Some(crate::report::SlamSummary {
+                ate_rmse_m: 0.01,
+                heading_rmse_deg: 0.2,
+                max_position_error_m: 0.03,
+                max_heading_error_deg: 0.6,
+                diverged: false,
+                diverged_reason: None,
+                revolutions: 100,
+                untrusted: Default::default(),
+                longest_untrusted_s: 0.0,
+                map_updates: 20,
+                revolution_cpu_us: CycleCpu {
+                    median: 500.0,
+                    p99: 900.0,
+                },
+            }),
+            ..r
+        };
+        let v = serde_json::to_value(&with_slam).unwrap();
+        for k in ["ate_rmse_m", "heading_rmse_deg", "diverged"] {
+            assert!(v["slam"].get(k).is_some(), "missing slam.{k}");
+        }
+        let d = with_slam.deterministic_json();
+        assert!(d["slam"].get("revolution_cpu_us").is_none());
+        assert_eq!(d["slam"]["diverged"], false);
     }
 }

@@ -5,14 +5,20 @@
 //! the true pose ([`sensors`]), [`autopilot::pilot::Pilot::step`] runs (its CPU time is
 //! measured: the only non-deterministic number of a run), and the command drives two 10 ms
 //! physics steps of the boat. The run ends when the mission completes, a task is aborted, or
-//! the time limit passes. [`run`] returns the [`Report`], the [`Trace`] and the final state for
+//! the time limit passes.
+//!
+//! The pilot's pose measurements are the noisy truth (`pose = "truth"`) or the SLAM pose of
+//! each lidar revolution ([`slam_source`], `pose = "slam"`); without one for the daemon's pose
+//! timeout the thrust is zero ([`pose_watch`]). [`run`] returns the [`Report`], the [`Trace`] and the final state for
 //! the figures ([`RunOutput::write`]).
 
 pub mod bench;
 pub mod file_mission;
 pub mod metrics;
+pub mod pose_watch;
 pub mod sensors;
 pub mod setup;
+pub mod slam_source;
 
 pub use setup::{load_site, tasks, SetupError, Site, TaskList};
 
@@ -20,7 +26,7 @@ use crate::report::{
     self, BerthMark, CellClass, CycleCpu, DockResult, MapFigure, Outcome, Report, Sample, Trace,
     Truth, WriteError,
 };
-use crate::scenario::Scenario;
+use crate::scenario::{PoseSource, Scenario};
 use crate::Boat;
 use autopilot::frames::PoseNed;
 use autopilot::map::LidarState;
@@ -29,6 +35,8 @@ use autopilot::time::Instant;
 use autopilot::vessel::VesselParams;
 use autopilot::world::Terrain;
 use metrics::Metrics;
+use pose_watch::PoseWatch;
+use slam_source::SlamSource;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -145,6 +153,16 @@ pub fn run(s: &Scenario, progress: &mut dyn FnMut(&Progress<'_>)) -> Result<RunO
     let cfg = PilotConfig::new(geometry, vessel, s.mode, tasks.clone());
     let mut pilot = Pilot::new(cfg).map_err(|e| SetupError::Pilot(e.to_string()))?;
     let reachable = metrics::reachable_water(site.world.grid(), start);
+    let mut slam = match s.pose {
+        PoseSource::Truth => None,
+        PoseSource::Slam => Some(SlamSource::new(
+            &geometry,
+            start,
+            autopilot::slam::SlamConfig::default(),
+            slam_source::SLAM_RESOLUTION_M,
+        )?),
+    };
+    let mut watch = PoseWatch::default();
 
     let mut docks: Vec<DockSlot> = tasks
         .iter()
@@ -197,15 +215,31 @@ pub fn run(s: &Scenario, progress: &mut dyn FnMut(&Progress<'_>)) -> Result<RunO
         }
         let pose = boat.pose();
         let r = sensors.poll(boat.world(), pose, now);
+        let measured = match &mut slam {
+            None => r.pose,
+            Some(src) => r.scan.as_ref().and_then(|scan| src.revolution(scan, pose)),
+        };
+        if let Some(p) = measured {
+            watch.fed(p.stamp, now);
+        }
         let inputs = Inputs {
             scan: r.scan.as_ref(),
             ranges: &r.ranges,
-            pose: r.pose,
+            pose: measured,
             applied: boat.applied_thrust(),
         };
         let t0 = std::time::Instant::now();
-        let out = pilot.step(now, &inputs);
+        let mut out = pilot.step(now, &inputs);
         m.cycle_cpu_us.push(t0.elapsed().as_secs_f64() * 1e6);
+        let gated = watch.gate(now, out.command);
+        out.command = gated.command;
+        if gated.just_lost {
+            events_log.push(format!(
+                "t={:.2} pose lost: no measurement for {} s; thrust stopped until it returns",
+                now.as_secs_f64(),
+                autopilot::onboard::PilotVehicle::POSE_TIMEOUT_S
+            ));
+        }
         let contacts_before = boat.contacts();
         for _ in 0..PHYSICS_PER_CYCLE {
             boat.step(&out.command);
@@ -333,6 +367,9 @@ pub fn run(s: &Scenario, progress: &mut dyn FnMut(&Progress<'_>)) -> Result<RunO
         counters.insert("allocation_fallbacks".into(), t.allocation_fallbacks);
     }
     counters.insert("invalid_commands".into(), boat.invalid_commands());
+    if watch.losses() > 0 {
+        counters.insert("pose_lost".into(), watch.losses());
+    }
     trace.last_path = pilot
         .navigation()
         .path()
@@ -369,6 +406,7 @@ pub fn run(s: &Scenario, progress: &mut dyn FnMut(&Progress<'_>)) -> Result<RunO
         events: events_log,
         counters,
         notes,
+        slam: slam.as_ref().map(SlamSource::summary),
     };
     Ok(RunOutput {
         report,

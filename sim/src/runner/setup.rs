@@ -41,6 +41,9 @@ pub enum SetupError {
     /// The pilot refused its configuration.
     #[error("autopilot: {0}")]
     Pilot(String),
+    /// SLAM could not be set up for `pose = "slam"`.
+    #[error("scenario field `pose`: SLAM: {0}")]
+    Slam(#[from] autopilot::slam::SlamError),
 }
 
 /// The world with its metadata.

@@ -13,6 +13,7 @@
 //! mission = "dock.plan"      # a QGC .plan or QGC WPL 110 file, or instead inline [[items]]
 //! geo_origin = [63.4389, 10.3996]  # lat, lon [deg] of x = y = 0 for the file's global items
 //! current = [0.0, 0.0]       # water current, north / east [m/s]; only zero until the hull models it
+//! pose = "truth"             # truth (noisy ground truth, default) | slam (lidar SLAM)
 //! [noise]                    # optional; every key has the simulator's default
 //! enabled = true
 //! pose_sigma_m = 0.01
@@ -23,9 +24,11 @@
 mod fields;
 pub mod items;
 pub mod mission_file;
+pub mod pose_source;
 
 pub use items::{Attitude, Item, Place, Side};
 pub use mission_file::{MissionFile, MissionFormat, DEFAULT_GEO_ORIGIN_DEG};
+pub use pose_source::PoseSource;
 
 use autopilot::frames::PoseNed;
 use fields::{bad, boolean, in_range, numbers, only_known, positive, string, table, unsigned};
@@ -132,11 +135,14 @@ pub struct Scenario {
     pub noise: Noise,
     /// Water current in the NED frame, north / east [m/s].
     pub current_ned_mps: [f64; 2],
-    /// Rate of the pose measurements given to the autopilot [Hz].
+    /// Rate of the pose measurements given to the autopilot [Hz] (`pose = "truth"` only).
     pub pose_rate_hz: f64,
+    /// Where the autopilot's pose measurements come from.
+    #[serde(default)]
+    pub pose: PoseSource,
 }
 
-const KEYS: [&str; 17] = [
+const KEYS: [&str; 18] = [
     "map",
     "resolution",
     "origin",
@@ -152,6 +158,7 @@ const KEYS: [&str; 17] = [
     "noise",
     "current",
     "pose_rate_hz",
+    "pose",
     "name",
     "description",
 ];
@@ -249,6 +256,7 @@ impl Scenario {
             .map(|v| in_range("pose_rate_hz", v, 1.0, 100.0))
             .transpose()?
             .unwrap_or(20.0);
+        let pose = pose_source::parse(get("pose"))?;
         let noise = match get("noise") {
             None => Noise::default(),
             Some(toml::Value::Boolean(b)) => Noise {
@@ -303,6 +311,7 @@ impl Scenario {
             noise,
             current_ned_mps,
             pose_rate_hz,
+            pose,
         })
     }
 }

@@ -74,6 +74,9 @@ fn defaults_and_relative_paths() {
     assert_eq!(s.origin_ned, None);
     assert!((s.time_limit_s - 600.0).abs() < 1e-12);
     assert!(s.noise.enabled);
+    assert_eq!(s.pose, PoseSource::Truth);
+    let slam = parse("map = \"basin\"\nexplore_first = true\npose = \"slam\"\n").unwrap();
+    assert_eq!(slam.pose, PoseSource::Slam);
     let off = parse("map = \"open\"\nexplore_first = true\nnoise = false\n").unwrap();
     assert!(!off.noise.enabled);
 }
@@ -104,6 +107,8 @@ fn every_bad_field_is_named() {
         ("map = \"open\"\n[[items]]\nkind = \"waypoint\"\nposition = [1, 2]\nspeed = 3", "items[0].speed"),
         ("map = \"open\"\nmission = \"dock.plan\"", "mission"),
         ("map = \"open\"\nexplore_first = true\ncurrent = [0.1, 0]", "current"),
+        ("map = \"open\"\nexplore_first = true\npose = \"gps\"", "pose"),
+        ("map = \"open\"\nexplore_first = true\npose = true", "pose"),
     ];
     for (text, field) in cases {
         assert_eq!(field_of(text), *field, "for:\n{text}");

@@ -9,7 +9,7 @@ use autopilot::world::BUNDLED_NAMES;
 use sim::plot::{Axes, Canvas, PixelRect, Rgb, PALETTE};
 use sim::report::Report;
 use sim::runner::{self, bench};
-use sim::scenario::{Attitude, Item, MapSource, Noise, Place, Scenario};
+use sim::scenario::{Attitude, Item, MapSource, Noise, Place, PoseSource, Scenario};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -41,6 +41,10 @@ pub struct Args {
     /// Folder for bench.json and bench.png.
     #[arg(long, default_value = "bench-report")]
     out: PathBuf,
+    /// Pose source of every run: `truth` (noisy ground truth) or `slam` (lidar SLAM), as the
+    /// scenario key `pose`.
+    #[arg(long, default_value = "truth")]
+    pose: String,
     /// Also write each run's report folder (report.json and its figures) into
     /// `DIR/<mode>/<scenario>` (for finding out why runs fail).
     #[arg(long, value_name = "DIR")]
@@ -97,7 +101,7 @@ fn modes(spec: &str) -> anyhow::Result<Vec<Mode>> {
         .collect()
 }
 
-fn base(map: &MapSource, mode: Mode, seed: u64, time_limit_s: f64) -> Scenario {
+fn base(map: &MapSource, mode: Mode, seed: u64, time_limit_s: f64, pose: PoseSource) -> Scenario {
     Scenario {
         name: match map {
             MapSource::Bundled(n) => n.clone(),
@@ -120,6 +124,7 @@ fn base(map: &MapSource, mode: Mode, seed: u64, time_limit_s: f64) -> Scenario {
         noise: Noise::default(),
         current_ned_mps: [0.0, 0.0],
         pose_rate_hz: 20.0,
+        pose,
     }
 }
 
@@ -131,6 +136,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !(args.time_limit_s.is_finite() && args.time_limit_s > 0.0) {
         bail!("--time-limit-s must be > 0");
     }
+    let pose = PoseSource::ALL
+        .into_iter()
+        .find(|p| p.name() == args.pose)
+        .ok_or_else(|| {
+            anyhow::anyhow!(
+                "--pose: unknown pose source {:?} (truth or slam)",
+                args.pose
+            )
+        })?;
     let maps = map_sources(&args.maps)?;
     let modes = modes(&args.modes)?;
     // The same berths for every mode: berth k lies on map k mod M, or, when that map has no
@@ -139,7 +153,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut jobs: Vec<Scenario> = Vec::new();
     let mut per_map: Vec<Vec<autopilot::frames::PoseNed>> = Vec::new();
     for (mi, m) in maps.iter().enumerate() {
-        let s = base(m, Mode::Fixed, args.seed, args.time_limit_s);
+        let s = base(m, Mode::Fixed, args.seed, args.time_limit_s, pose);
         let site = runner::load_site(&s).map_err(|e| anyhow::anyhow!("{e}"))?;
         let fair = (args.n + maps.len() - 1 - mi) / maps.len();
         // The berths of a seed are a prefix-stable sequence: asking for n keeps the first ones.
@@ -180,6 +194,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 mode,
                 args.seed.wrapping_add(k as u64),
                 args.time_limit_s,
+                pose,
             );
             s.items = vec![Item::Dock {
                 place: Place::Position([b.x_m, b.y_m]),
@@ -293,6 +308,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             println!("  mode {}: {n} × {why}", s.mode);
         }
     }
+    if pose == PoseSource::Slam {
+        for m in &modes {
+            let rs: Vec<&Report> = reports
+                .iter()
+                .filter(|(mm, _)| mm == m)
+                .map(|(_, r)| r)
+                .collect();
+            println!("  mode {}: {}", m.name(), slam_line(&rs));
+        }
+    }
     println!(
         "lock-step loop (sensors, map, planner, control, allocation): {speed:.0}× real time on one core ({sim_s:.0} s simulated in {run_wall_s:.1} s of thread time; goal ≥ 100×); simulator alone (physics + sensors, same run): {baseline:.0}× real time; {:.1} s wall on {threads} thread(s)",
         total_wall
@@ -301,12 +326,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .with_context(|| format!("creating {}", args.out.display()))?;
     let json = serde_json::json!({
         "command": std::env::args().collect::<Vec<_>>().join(" "),
-        "maps": args.maps, "n": args.n, "seed": args.seed, "time_limit_s": args.time_limit_s,
+        "maps": args.maps, "pose": pose.name(), "n": args.n, "seed": args.seed, "time_limit_s": args.time_limit_s,
         "success_criterion": {"position_m": bench::SUCCESS_POSITION_M, "heading_deg": bench::SUCCESS_HEADING_DEG, "contacts": 0},
         "modes": summaries,
         "loop_speed_x_real_time": speed, "simulator_alone_x_real_time": baseline,
         "wall_time_s": total_wall, "threads": threads, "errors": errors,
-        "runs": reports.iter().map(|(m, r)| serde_json::json!({"mode": m.name(), "scenario": r.scenario, "outcome": r.outcome, "reason": r.reason, "docks": r.docks, "contacts": r.contacts, "success": bench::success(r)})).collect::<Vec<_>>(),
+        "runs": reports.iter().map(|(m, r)| serde_json::json!({"mode": m.name(), "scenario": r.scenario, "outcome": r.outcome, "reason": r.reason, "docks": r.docks, "contacts": r.contacts, "success": bench::success(r), "slam": r.slam})).collect::<Vec<_>>(),
     });
     let jp = args.out.join("bench.json");
     std::fs::write(&jp, serde_json::to_string_pretty(&json)? + "\n")
@@ -321,6 +346,30 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// SLAM accuracy over the runs of one mode, in one line.
+fn slam_line(reports: &[&Report]) -> String {
+    let sl: Vec<_> = reports.iter().filter_map(|r| r.slam.as_ref()).collect();
+    let sorted = |f: &dyn Fn(&sim::report::SlamSummary) -> f64| {
+        let mut v: Vec<f64> = sl.iter().map(|s| f(s)).collect();
+        v.sort_by(f64::total_cmp);
+        v
+    };
+    let ate = sorted(&|s| s.ate_rmse_m);
+    let hdg = sorted(&|s| s.heading_rmse_deg);
+    let cpu = sorted(&|s| s.revolution_cpu_us.median);
+    let q = sim::report::percentile;
+    format!(
+        "SLAM ATE RMSE median / max {:.1} / {:.1} mm, heading RMSE median / max {:.2} / {:.2}°, diverged in {} of {} runs, revolution CPU median {:.0} µs",
+        1000.0 * q(&ate, 0.5),
+        1000.0 * ate.last().copied().unwrap_or(0.0),
+        q(&hdg, 0.5),
+        hdg.last().copied().unwrap_or(0.0),
+        sl.iter().filter(|s| s.diverged).count(),
+        sl.len(),
+        q(&cpu, 0.5)
+    )
 }
 
 /// Physics and sensors alone for 60 s of simulated time on the harbour: the baseline the

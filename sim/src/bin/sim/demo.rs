@@ -65,6 +65,7 @@ fn scenario(args: &Args) -> Scenario {
         noise: Noise::default(),
         current_ned_mps: [0.0, 0.0],
         pose_rate_hz: 20.0,
+        pose: sim::scenario::PoseSource::Truth,
     }
 }
 

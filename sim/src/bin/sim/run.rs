@@ -44,6 +44,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "{}: {:?} ({}) after {:.1} s simulated in {:.2} s wall; contacts {}, min clearance {:.3} m",
         r.scenario, r.outcome, r.reason, r.sim_time_s, r.wall_time_s, r.contacts, r.min_clearance_m
     );
+    if let Some(sl) = &r.slam {
+        eprintln!(
+            "SLAM: ATE RMSE {:.1} mm (max {:.1} mm), heading RMSE {:.2}° (max {:.2}°) over {} revolutions, {} untrusted, diverged: {}",
+            1000.0 * sl.ate_rmse_m,
+            1000.0 * sl.max_position_error_m,
+            sl.heading_rmse_deg,
+            sl.max_heading_error_deg,
+            sl.revolutions,
+            sl.untrusted.values().sum::<u64>(),
+            sl.diverged_reason.as_deref().unwrap_or("no")
+        );
+    }
     for f in files {
         eprintln!("wrote {}", f.display());
     }
