@@ -126,11 +126,17 @@ impl DenseQp {
     }
 }
 
-/// Solves `qp`, starting from `x0` (strictly feasible: the slacks start positive).
+/// Solves `qp`, starting from `x0` (strictly feasible: the slacks start positive). The caller
+/// tries `feasible_steps = false` first and `true` if that gives up (it rescues most of the
+/// pieces where the infeasible iterates oscillate across a disk's edge).
 ///
 /// # Errors
 /// [`DenseError`] when the fast path cannot vouch for its answer.
-pub(crate) fn solve(qp: &DenseQp, x0: &[f64; N_MAX]) -> Result<DenseSolution, DenseError> {
+pub(crate) fn solve(
+    qp: &DenseQp,
+    x0: &[f64; N_MAX],
+    feasible_steps: bool,
+) -> Result<DenseSolution, DenseError> {
     let (n, m) = (qp.n, qp.m());
     if n > N_MAX || qp.lin > LIN_MAX || qp.disks > DISK_MAX || m == 0 {
         return Err(DenseError::NotInterior);
@@ -202,7 +208,18 @@ pub(crate) fn solve(qp: &DenseQp, x0: &[f64; N_MAX]) -> Result<DenseSolution, De
                 }
             }
         }
-        let l = cholesky(&k, n).ok_or(DenseError::Singular)?;
+        // Late iterations can make K ill-conditioned (λ/s → ∞ on active constraints): retry
+        // once with a tiny diagonal regularisation (it changes the direction, not the optimum).
+        let l = match cholesky(&k, n) {
+            Some(l) => l,
+            None => {
+                let big = (0..n).fold(0.0f64, |acc, i| acc.max(k[i][i].abs()));
+                for i in 0..n {
+                    k[i][i] += 1e-12 * (1.0 + big);
+                }
+                cholesky(&k, n).ok_or(DenseError::Singular)?
+            }
+        };
         // One Newton direction for the complementarity target rc = −s∘λ + (centring/correction).
         let direction = |rc: &[f64; M_MAX]| {
             let mut rhs = [0.0; N_MAX];
@@ -248,13 +265,42 @@ pub(crate) fn solve(qp: &DenseQp, x0: &[f64; N_MAX]) -> Result<DenseSolution, De
             rc[i] = -s[i] * lam[i] - ds_a[i] * dl_a[i] + sigma * mu;
         }
         let (dx, ds, dl) = direction(&rc);
-        let a = (STEP_FRACTION * max_step(&ds, &dl)).min(1.0);
-        if a.is_nan() || a <= 0.0 {
-            return Err(DenseError::NoConvergence);
+        // Step: keep s, λ > 0. With `feasible_steps` also keep x strictly inside every
+        // constraint (the disks are curved, so a step along the linearisation can leave them:
+        // backtrack) and take the slacks from the constraints themselves, so the primal
+        // residual stays zero; otherwise the slacks follow the linearisation (infeasible
+        // method, usually fewer iterations).
+        let mut a = (STEP_FRACTION * max_step(&ds, &dl)).min(1.0);
+        if feasible_steps {
+            let mut xn = x;
+            let mut inside = false;
+            for _ in 0..40 {
+                xn = x;
+                axpy(a, &dx, &mut xn, n);
+                qp.g(&xn, &mut g);
+                if g[..m].iter().all(|v| *v < 0.0) {
+                    inside = true;
+                    break;
+                }
+                a *= 0.5;
+            }
+            if !inside || a.is_nan() || a <= 0.0 {
+                return Err(DenseError::NoConvergence);
+            }
+            x = xn;
+            for i in 0..m {
+                s[i] = -g[i];
+            }
+        } else {
+            if a.is_nan() || a <= 0.0 {
+                return Err(DenseError::NoConvergence);
+            }
+            axpy(a, &dx, &mut x, n);
+            for i in 0..m {
+                s[i] = (s[i] + a * ds[i]).max(f64::MIN_POSITIVE);
+            }
         }
-        axpy(a, &dx, &mut x, n);
         for i in 0..m {
-            s[i] = (s[i] + a * ds[i]).max(f64::MIN_POSITIVE);
             lam[i] = (lam[i] + a * dl[i]).max(f64::MIN_POSITIVE);
         }
     }
@@ -345,11 +391,13 @@ mod tests {
         qp.q[0] = -3.0;
         qp.q[1] = -4.0;
         qp.disks = 1;
-        let s = solve(&qp, &[0.0; N_MAX]).unwrap();
-        assert!(
-            (s.x[0] - 0.6).abs() < 1e-8 && (s.x[1] - 0.8).abs() < 1e-8,
-            "{s:?}"
-        );
+        for feasible_steps in [false, true] {
+            let s = solve(&qp, &[0.0; N_MAX], feasible_steps).unwrap();
+            assert!(
+                (s.x[0] - 0.6).abs() < 1e-8 && (s.x[1] - 0.8).abs() < 1e-8,
+                "{s:?}"
+            );
+        }
     }
 
     #[test]
@@ -361,8 +409,10 @@ mod tests {
         qp.a[0][0] = 1.0;
         qp.b[0] = 0.5;
         qp.disks = 1;
-        let s = solve(&qp, &[0.0; N_MAX]).unwrap();
-        assert!((s.x[0] - 0.5).abs() < 1e-8 && s.x[1].abs() < 1e-8, "{s:?}");
+        for feasible_steps in [false, true] {
+            let s = solve(&qp, &[0.0; N_MAX], feasible_steps).unwrap();
+            assert!((s.x[0] - 0.5).abs() < 1e-8 && s.x[1].abs() < 1e-8, "{s:?}");
+        }
     }
 
     #[test]
@@ -370,7 +420,7 @@ mod tests {
         let mut qp = empty(2);
         qp.disks = 1;
         assert_eq!(
-            solve(&qp, &[2.0, 0.0, 0.0, 0.0, 0.0]).unwrap_err(),
+            solve(&qp, &[2.0, 0.0, 0.0, 0.0, 0.0], false).unwrap_err(),
             DenseError::NotInterior
         );
     }

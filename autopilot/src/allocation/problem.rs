@@ -270,7 +270,9 @@ impl Problem {
         self.linear_term(t, &mut qp.q[..n]);
         g.dense_constraints(windows, bow_n, &mut qp);
         let x0 = g.interior(windows, bow_n)?;
-        let sol = dense::solve(&qp, &x0).ok()?;
+        let sol = dense::solve(&qp, &x0, false)
+            .or_else(|_| dense::solve(&qp, &x0, true))
+            .ok()?;
         Some(self.solution(&sol.x[..n], sol.obj, constant, false))
     }
 

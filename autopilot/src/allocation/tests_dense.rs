@@ -173,9 +173,12 @@ fn dense_fast_path_matches_clarabel_on_random_pieces() {
              largest force difference {worst:.2e} N ({off_reference} above {FORCE_TOL_N} N), \
              largest cost excess {worst_cost:.2e} (relative)"
         );
-        // The fast path must carry the load: at most one piece in ten goes to clarabel.
+        // The fast path must carry the load: at most 1 % of the pieces go to clarabel in
+        // modes 1-2, 10 % in modes 3-4 (random previous states give the combined pair narrow,
+        // nearly empty windows there that the allocator's real previous commands do not).
+        let share = if combined(mode) { 10 } else { 100 };
         assert!(
-            only_clarabel * 10 <= both,
+            only_clarabel * share <= both,
             "{mode}: fast path gave up on {only_clarabel} of {} pieces",
             both + only_clarabel
         );
