@@ -37,6 +37,8 @@ pub struct Options {
     pub mode: Option<String>,
     /// `--speedup` (SITL faster than real time; default 1).
     pub speedup: Option<f64>,
+    /// `--inject-cycle-delay N:MS` (testing: every Nth control cycle MS longer).
+    pub inject_cycle_delay: Option<String>,
 }
 
 impl Daemon {
@@ -53,6 +55,10 @@ impl Daemon {
             tlog: opts.tlog.clone(),
             state_dir: Some(opts.state_dir.clone()),
             map: opts.map.clone(),
+            inject_cycle_delay: opts
+                .inject_cycle_delay
+                .as_deref()
+                .map(|s| shell::parse_cycle_delay(s).unwrap_or_else(|e| panic!("{e}"))),
         };
         let stop = Arc::new(Notify::new());
         let s = stop.clone();

@@ -44,7 +44,7 @@ pub struct Health {
     /// the longest cycle; start jitter p50, p99, max of the last 500 cycles (10 s).
     pub jitter_ms: [f32; 7],
     /// Counters in [`INT_NAMES`] order.
-    pub counts: [i64; 8],
+    pub counts: [i64; INT_NAMES.len()],
 }
 
 impl Health {

@@ -33,6 +33,15 @@ pub struct QueueDrops {
     /// Outbound frames not sent: a UDP send that failed (socket buffer full, peer gone) or a
     /// TCP peer's bounded write queue full.
     pub tx: u64,
+    /// Boat-link readings (status, ultrasonic) dropped at the full queue to the control loop.
+    pub boat_rx: u64,
+    /// Thruster commands dropped at the full queue to the boat link thread (a stuck link).
+    pub commands: u64,
+    /// Lidar revolutions dropped at the full queue to the control loop.
+    pub lidar_rx: u64,
+    /// Ultrasonic readings dropped because more than a cycle's worth arrived between two
+    /// control cycles.
+    pub ranges: u64,
 }
 
 /// The NAMED_VALUE_FLOAT names, in the order [`named_floats`] sends them, all in ms:
@@ -50,9 +59,10 @@ pub const FLOAT_NAMES: [&str; 7] = [
 
 /// The NAMED_VALUE_INT names, in the order [`named_ints`] sends them: control cycles run,
 /// overruns, ticks skipped; frames decoded, frames dropped by the decoder, datagrams dropped at
-/// the input queue, datagrams dropped by the kernel, outbound frames not sent. Saturate at
-/// `i32::MAX`.
-pub const INT_NAMES: [&str; 8] = [
+/// the input queue, datagrams dropped by the kernel, outbound frames not sent; then the
+/// [`QueueDrops`] of the boat's links: boat-link readings, thruster commands, lidar
+/// revolutions and ultrasonic readings dropped. Saturate at `i32::MAX`.
+pub const INT_NAMES: [&str; 12] = [
     "LOOP_N",
     "LOOP_OVER",
     "LOOP_SKIP",
@@ -61,6 +71,10 @@ pub const INT_NAMES: [&str; 8] = [
     "RX_QDROP",
     "RX_KDROP",
     "TX_DROP",
+    "BOAT_QDROP",
+    "CMD_QDROP",
+    "LIDAR_QDRP",
+    "RANGE_DROP",
 ];
 
 fn ms(now: Duration) -> u32 {
@@ -113,6 +127,10 @@ pub fn named_ints(
         q.rx_queue,
         q.rx_kernel,
         q.tx,
+        q.boat_rx,
+        q.commands,
+        q.lidar_rx,
+        q.ranges,
     ];
     INT_NAMES
         .iter()
@@ -195,6 +213,10 @@ mod tests {
             rx_queue: 7,
             rx_kernel: 2,
             tx: 1,
+            boat_rx: 3,
+            commands: 4,
+            lidar_rx: 5,
+            ranges: 6,
         };
         let ints = named_ints(&report(), &d, &q, Duration::ZERO);
         assert_eq!(ints.len(), INT_NAMES.len());
@@ -212,6 +234,15 @@ mod tests {
         assert_eq!(back[0], ("LOOP_N".to_owned(), i32::MAX));
         assert_eq!(back[5], ("RX_QDROP".to_owned(), 7));
         assert_eq!(back[6], ("RX_KDROP".to_owned(), 2));
+        assert_eq!(
+            back[8..],
+            [
+                ("BOAT_QDROP".to_owned(), 3),
+                ("CMD_QDROP".to_owned(), 4),
+                ("LIDAR_QDRP".to_owned(), 5),
+                ("RANGE_DROP".to_owned(), 6)
+            ]
+        );
         assert_eq!(error_counts(&report(), &q), [3, u16::MAX, 9, 1]);
     }
 

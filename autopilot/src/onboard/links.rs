@@ -1,9 +1,11 @@
 //! The daemon's blocking links to the boat, each on its own thread: the boat link to the
 //! firmware (thruster commands out, status and ultrasonic readings in) and the RPLidar
-//! (revolutions in). They talk to the control loop through channels only; the control loop
-//! drains them once per cycle. This is shell code (it owns ports and threads); everything it
+//! (revolutions in). They talk to the control loop through bounded queues only
+//! ([`super::queue`]: what finds one full is dropped and counted, [`BOAT_QUEUE`],
+//! [`LIDAR_QUEUE`], [`COMMAND_QUEUE`]); the control loop drains them once per cycle. This is shell code (it owns ports and threads); everything it
 //! carries is decided by the pure cores.
 
+use super::queue::{self, Sender};
 use crate::actuation::ThrusterCommand;
 use crate::boatlink::{
     BoatLink, BoatStatus, Codec, Distance, Inbound, LinkHealth, LinkState, SerialLink, UdpLink,
@@ -15,10 +17,20 @@ use crate::time::Instant;
 use crate::vessel::ThrusterLimits;
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{Receiver, Sender};
+use std::sync::mpsc::Receiver;
 use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::Duration;
+
+/// Depth of the queue from the boat link thread to the loop: status and ultrasonic readings
+/// (a handful per 20 ms cycle; 256 is seconds of them). A link state change waits for room
+/// instead of being dropped.
+pub const BOAT_QUEUE: usize = 256;
+/// Depth of the queue from the lidar thread to the loop (revolutions, about 10 a second).
+pub const LIDAR_QUEUE: usize = 4;
+/// Depth of the queue of thruster commands from the loop to the boat link thread (one per
+/// cycle; 8 is 160 ms: more means the link is stuck, and the firmware's watchdog acts).
+pub const COMMAND_QUEUE: usize = 8;
 
 /// Where the boat link is.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -125,7 +137,9 @@ fn now_since(t0: std::time::Instant) -> Instant {
 }
 
 /// Starts the boat link. Send `(command, armed)` once per control cycle on the returned
-/// sender; a link that stops getting commands lets the firmware's watchdog stop the boat.
+/// sender (bounded, [`COMMAND_QUEUE`]; its drops are the sender's); a link that stops getting
+/// commands lets the firmware's watchdog stop the boat. `to_loop` should be
+/// [`BOAT_QUEUE`] deep.
 ///
 /// # Errors
 /// A UDP socket that cannot be bound.
@@ -137,7 +151,7 @@ pub fn spawn_boat(
 ) -> std::io::Result<(LinkThread, Sender<(ThrusterCommand, bool)>)> {
     let codec = Codec::new(1, WireScaling::from_limits(limits));
     let health = LinkHealth::new(Duration::from_secs(3));
-    let (cmd_tx, cmd_rx) = std::sync::mpsc::channel();
+    let (cmd_tx, cmd_rx) = queue::bounded(COMMAND_QUEUE);
     let stop = Arc::new(AtomicBool::new(false));
     let s = stop.clone();
     let thread = match endpoint {
@@ -212,7 +226,10 @@ fn boat_loop<L: crate::boatlink::Link>(
             } else {
                 "Boat link: lost (no firmware heartbeat for 3 s); the firmware watchdog stops the thrusters".to_owned()
             };
-            if to_loop.send(FromBoat::Link { healthy, text }).is_err() {
+            if to_loop
+                .send_waiting(FromBoat::Link { healthy, text })
+                .is_err()
+            {
                 return;
             }
         }
@@ -222,7 +239,7 @@ fn boat_loop<L: crate::boatlink::Link>(
 fn report_once(to_loop: &Sender<FromBoat>, last: &mut String, text: String) {
     if *last != text {
         last.clone_from(&text);
-        let _ = to_loop.send(FromBoat::Link {
+        let _ = to_loop.send_waiting(FromBoat::Link {
             healthy: false,
             text,
         });
@@ -231,7 +248,7 @@ fn report_once(to_loop: &Sender<FromBoat>, last: &mut String, text: String) {
 
 /// Starts the RPLidar on the serial port `path` (115 200 baud): stops any running scan,
 /// starts scanning and reports every revolution. On any error it reports it and tries again
-/// every 2 s.
+/// every 2 s. `to_loop` should be [`LIDAR_QUEUE`] deep.
 #[must_use]
 pub fn spawn_lidar(path: &str, mount: LidarMount, to_loop: Sender<FromLidar>) -> LinkThread {
     let stop = Arc::new(AtomicBool::new(false));

@@ -6,7 +6,10 @@
 //! thruster command [`PilotVehicle::step`] returns. Safety rules that live here:
 //! - disarmed, or without a fresh pose, the command is neutral (zero thrust, angles kept);
 //! - a pose older than [`PilotVehicle::POSE_TIMEOUT_S`] stops the thrusters and says so once;
-//! - arming needs a pose unless forced.
+//! - arming needs a pose unless forced;
+//! - whenever neutral goes out instead of the pilot's command (the cases above, or a control
+//!   cycle that overran: [`PilotVehicle::withhold`]), the pilot's rate limits restart from
+//!   neutral, so thrust returns at the allocator's rates and not in a burst.
 
 use super::tasks::{expand, expand_with, Expanded};
 use crate::actuation::ThrusterCommand;
@@ -38,6 +41,7 @@ pub struct PilotVehicle {
     pending_pose: Option<PoseMeasurement>,
     pending_scan: Option<Scan>,
     pending_ranges: Vec<Range>,
+    ranges_dropped: u64,
     last_pose_at: Option<Instant>,
     pose_lost_reported: bool,
     /// The last pose measurement is younger than the timeout.
@@ -58,6 +62,8 @@ pub struct PilotVehicle {
 impl PilotVehicle {
     /// A pose older than this [s] stops the thrusters.
     pub const POSE_TIMEOUT_S: f64 = 1.0;
+    /// Ultrasonic readings kept for one cycle (four sensors at tens of Hz send a few).
+    pub const MAX_RANGES: usize = 64;
 
     /// Holding, disarmed, with `plans` stored and home at `home`. `thrust_max_n` scales the
     /// throttle telemetry.
@@ -77,6 +83,7 @@ impl PilotVehicle {
             pending_pose: None,
             pending_scan: None,
             pending_ranges: Vec::new(),
+            ranges_dropped: 0,
             last_pose_at: None,
             pose_lost_reported: false,
             pose_fresh: false,
@@ -139,11 +146,21 @@ impl PilotVehicle {
         self.pending_scan = Some(scan);
     }
 
-    /// An ultrasonic reading, used on the next cycle.
+    /// An ultrasonic reading, used on the next cycle. At most [`Self::MAX_RANGES`] wait for a
+    /// cycle; more are dropped and counted ([`Self::ranges_dropped`]).
     pub fn range(&mut self, r: Range) {
-        if self.pending_ranges.len() < 64 {
+        if self.pending_ranges.len() < Self::MAX_RANGES {
             self.pending_ranges.push(r);
+        } else {
+            self.ranges_dropped += 1;
         }
+    }
+
+    /// Ultrasonic readings dropped because more than [`Self::MAX_RANGES`] arrived between two
+    /// cycles.
+    #[must_use]
+    pub fn ranges_dropped(&self) -> u64 {
+        self.ranges_dropped
     }
 
     /// A STATUSTEXT line from the daemon's links (boat link lost, lidar trouble).
@@ -207,16 +224,27 @@ impl PilotVehicle {
                 "Pose: no measurement for 1 s; thrusters stopped until it returns",
             );
         }
-        let command = if self.armed && fresh {
+        if self.armed && fresh {
+            self.last_command = out.command;
             out.command
         } else {
-            ThrusterCommand {
-                thrust_n: [0.0; 3],
-                angle_body_rad: self.last_command.angle_body_rad,
-            }
+            self.withhold()
+        }
+    }
+
+    /// Neutral instead of this cycle's command: zero thrust, the azimuth angles kept (no servo
+    /// sweep). The daemon sends it for a control cycle that overran (its command was computed
+    /// from inputs a period old and would go out late); [`PilotVehicle::step`] for a disarmed
+    /// boat or a stale pose. The pilot is told, so the next command ramps up from neutral at
+    /// the allocator's rate limits.
+    pub fn withhold(&mut self) -> ThrusterCommand {
+        let neutral = ThrusterCommand {
+            thrust_n: [0.0; 3],
+            angle_body_rad: self.last_command.angle_body_rad,
         };
-        self.last_command = command;
-        command
+        self.last_command = neutral;
+        self.pilot.command_sent(neutral);
+        neutral
     }
 
     fn text(&mut self, severity: u8, text: &str) {

@@ -16,6 +16,10 @@ use crate::time::Instant;
 use crate::vessel::VesselParams;
 use crate::world::GridGeometry;
 
+/// The longest time a cycle's rate limits count since the last one [s]: two periods of the
+/// 50 Hz cycle. A cycle after a stall changes the thrust no more than two on-time cycles would.
+pub const MAX_RATE_DT_S: f64 = 0.04;
+
 /// Everything a [`Pilot`] is built from.
 #[derive(Debug, Clone)]
 pub struct PilotConfig {
@@ -137,6 +141,14 @@ impl Pilot {
         })
     }
 
+    /// The command that actually went out this cycle when it was not the one [`Pilot::step`]
+    /// returned (neutral: disarmed, no fresh pose, or a cycle that overran): the next cycle's
+    /// rate limits start from it, so thrust comes back at the allocator's rates rather than
+    /// jumping to where the pilot's own command had got to.
+    pub fn command_sent(&mut self, sent: ThrusterCommand) {
+        self.last_command = sent;
+    }
+
     /// The navigation stage (map, cost map, path).
     #[must_use]
     pub fn navigation(&self) -> &Navigation {
@@ -159,9 +171,12 @@ impl Pilot {
     pub fn step(&mut self, now: Instant, inputs: &Inputs<'_>) -> Outputs {
         let mut events = Vec::new();
         self.observe(now, inputs, &mut events);
+        // Rate limits allow `rate · dt` of change: after a stall (a cycle that overran, ticks
+        // skipped) at most what two on-time cycles would allow, so a late cycle cannot burst.
         let dt_s = self
             .last_step
-            .map_or(0.0, |t| now.saturating_since(t).as_secs_f64());
+            .map_or(0.0, |t| now.saturating_since(t).as_secs_f64())
+            .min(MAX_RATE_DT_S);
         self.last_step = Some(now);
         let Some(estimate) = self.observer.estimate() else {
             self.last_command = ThrusterCommand::default();

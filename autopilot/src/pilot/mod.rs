@@ -19,7 +19,7 @@ pub mod proximity_stop;
 pub mod sequence;
 mod task;
 
-pub use cycle::{Pilot, PilotConfig, PilotError};
+pub use cycle::{Pilot, PilotConfig, PilotError, MAX_RATE_DT_S};
 pub use io::{Activity, Event, Inputs, Outputs, PoseMeasurement, Telemetry};
 pub use navigation::{Navigation, ReplanPolicy};
 pub use task::{DockAttitude, Task};

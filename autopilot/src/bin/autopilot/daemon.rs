@@ -12,6 +12,7 @@ use autopilot::gcs::{frame, tiles::OccupancyTiles, tlog, Context, Gcs, Params, P
 use autopilot::lidar::LidarMount;
 use autopilot::map::OccupancyMap;
 use autopilot::onboard::links::{self, BoatEndpoint, FromBoat, FromLidar, LinkThread};
+use autopilot::onboard::queue;
 use autopilot::onboard::PilotVehicle;
 use autopilot::pilot::{Pilot, PilotConfig};
 use autopilot::sensors::{Range, UltrasonicMount};
@@ -61,6 +62,44 @@ pub struct Args {
     /// Map: a bundled name (harbour, basin, open) or a map file (default: the config's `map`, else harbour).
     #[arg(long)]
     pub map: Option<String>,
+    /// Testing only: make every Nth control cycle MS milliseconds longer (a sleep before the
+    /// pilot runs) to exercise the overrun handling, e.g. `10:45`.
+    #[arg(long, value_name = "N:MS", value_parser = parse_cycle_delay)]
+    pub inject_cycle_delay: Option<CycleDelay>,
+}
+
+/// `--inject-cycle-delay`: every `every`-th control cycle sleeps `delay` first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CycleDelay {
+    every: u64,
+    delay: Duration,
+}
+
+impl CycleDelay {
+    /// The sleep for cycle number `n` (counted from 0), if it is one of the slow ones.
+    fn for_cycle(self, n: u64) -> Option<Duration> {
+        ((n + 1) % self.every == 0).then_some(self.delay)
+    }
+}
+
+/// Parses `--inject-cycle-delay N:MS`.
+///
+/// # Errors
+/// Not `N:MS` with N ≥ 1 and MS 1-1000, in one line.
+pub fn parse_cycle_delay(s: &str) -> Result<CycleDelay, String> {
+    let bad = || format!("{s:?}: expected N:MS, N ≥ 1 cycles and MS 1-1000 milliseconds");
+    let (n, ms) = s.split_once(':').ok_or_else(bad)?;
+    let every: u64 = n.trim().parse().ok().filter(|n| *n >= 1).ok_or_else(bad)?;
+    let ms: u64 = ms
+        .trim()
+        .parse()
+        .ok()
+        .filter(|m| (1..=1000).contains(m))
+        .ok_or_else(bad)?;
+    Ok(CycleDelay {
+        every,
+        delay: Duration::from_millis(ms),
+    })
 }
 
 #[derive(Debug, Default, serde::Deserialize)]
@@ -302,6 +341,7 @@ pub fn start(args: Args, stop: Arc<Notify>) -> anyhow::Result<ExitCode> {
         lidar: args.lidar.clone(),
         vessel,
         speedup: args.speedup,
+        cycle_delay: args.inject_cycle_delay,
     };
     let tlog_file = match &args.tlog {
         Some(p) => {
@@ -336,6 +376,8 @@ struct Io {
     lidar: Option<String>,
     vessel: VesselParams,
     speedup: f64,
+    /// `--inject-cycle-delay` (testing).
+    cycle_delay: Option<CycleDelay>,
 }
 
 /// The control cycle period (50 Hz, thesis sec. 3.3).
@@ -459,16 +501,20 @@ async fn serve(
         autopilot::gcs::terrain_query::TerrainQuery::new(&map, io.vessel.hull_radius_m, start);
     let t0 = tokio::time::Instant::now();
     let t0_std = std::time::Instant::now();
-    let (boat_tx, boat_rx) = std::sync::mpsc::channel::<FromBoat>();
-    let (lidar_tx, lidar_rx) = std::sync::mpsc::channel::<FromLidar>();
+    // Bounded both ways; what finds a queue full is dropped and counted (BOAT_QDROP,
+    // LIDAR_QDRP, CMD_QDROP).
+    let (boat_tx, boat_rx) = queue::bounded::<FromBoat>(links::BOAT_QUEUE);
+    let (lidar_tx, lidar_rx) = queue::bounded::<FromLidar>(links::LIDAR_QUEUE);
+    let (boat_drops, lidar_drops) = (boat_tx.drops(), lidar_tx.drops());
     let mut _threads: Vec<LinkThread> = Vec::new();
-    let mut commands = None;
+    let mut commands: Option<queue::Sender<_>> = None;
     if let Some(ep) = &io.boat {
         let (thread, tx) = links::spawn_boat(ep, &io.vessel.limits, t0_std, boat_tx)
             .with_context(|| format!("--boat {ep:?}"))?;
         _threads.push(thread);
         commands = Some(tx);
     }
+    let command_drops = commands.as_ref().map(queue::Sender::drops);
     if let Some(path) = &io.lidar {
         _threads.push(links::spawn_lidar(path, LidarMount::default(), lidar_tx));
     }
@@ -539,11 +585,18 @@ async fn serve(
             vehicle
                 .set_last_waypoint_dock(gcs.params().get("DOCK_LASTWP").is_none_or(|v| v >= 0.5));
             let began = t0.elapsed();
+            if let Some(d) = io.cycle_delay.and_then(|c| c.for_cycle(timing.cycles())) {
+                std::thread::sleep(d);
+            }
             let cmd = vehicle.step(now_i);
+            // A cycle that overran (finished after the next one was due) computed its command
+            // from inputs a period old and would send it late: neutral goes out instead, and
+            // the next on-time cycle ramps back up at the rate limits (see `withhold`).
+            let late = timing.record(scheduled.saturating_duration_since(t0), began, t0.elapsed());
+            let cmd = if late { vehicle.withhold() } else { cmd };
             if let Some(tx) = &commands {
                 let _ = tx.send((cmd, vehicle.armed()));
             }
-            timing.record(scheduled.saturating_duration_since(t0), began, t0.elapsed());
             // Sorts the 500-cycle window, some µs: the counters stay exact at every report.
             gcs.stats.cycle = timing.report();
             overruns.note(&gcs.stats.cycle, now, &mut vehicle);
@@ -594,6 +647,10 @@ async fn serve(
             rx_queue: rx_queue_drops.load(Ordering::Relaxed),
             rx_kernel: rx_kernel.load(Ordering::Relaxed),
             tx: send_errors,
+            boat_rx: boat_drops.get(),
+            commands: command_drops.as_ref().map_or(0, queue::Drops::get),
+            lidar_rx: lidar_drops.get(),
+            ranges: vehicle.ranges_dropped(),
         };
         // On disk before anything goes out: a MISSION_ACK or a PARAM_VALUE echo tells the
         // ground station the change is stored, so a crash just after it must not lose it.
@@ -643,14 +700,20 @@ async fn serve(
         }
     }
     let c = timing.report();
+    let q = gcs.stats.queues;
     eprintln!(
         "autopilot: stopped; frames {} dropped {} junk bytes {} input queue drops {} \
-         frames not sent {send_errors}; control cycles {} overruns {} skipped {} \
+         frames not sent {send_errors}; link queue drops: boat {} commands {} lidar {} \
+         ultrasonic {}; control cycles {} overruns {} skipped {} \
          jitter p50 {:.2} ms p99 {:.2} ms max {:.2} ms",
         gcs.stats.decode.frames,
         gcs.stats.decode.dropped,
         gcs.stats.decode.junk_bytes,
-        gcs.stats.queues.rx_queue,
+        q.rx_queue,
+        q.boat_rx,
+        q.commands,
+        q.lidar_rx,
+        q.ranges,
         c.cycles,
         c.overruns,
         c.skipped,
@@ -689,7 +752,8 @@ fn persist(gcs: &mut Gcs, files: &StateFiles) -> anyhow::Result<()> {
 }
 
 /// Control-cycle overruns in words: at most every 10 s, a STATUSTEXT with how many cycles
-/// finished late since the last one (the numbers go out in SYS_STATUS / NAMED_VALUE_*).
+/// finished late since the last one (the numbers go out in SYS_STATUS / NAMED_VALUE_*). Each of
+/// those cycles sent neutral thrust instead of its late command.
 #[derive(Debug, Default)]
 struct OverrunNotes {
     /// Overruns already reported.
@@ -715,8 +779,9 @@ impl OverrunNotes {
             vehicle.note(
                 if new >= 5 { 4 } else { 6 },
                 &format!(
-                    "Control: {new} cycles over {} ms ({} ticks skipped; longest cycle {:.0} ms, \
-                     {} in all); those commands went out late",
+                    "Control: {new} {} over {} ms ({} ticks skipped; longest cycle {:.0} ms, \
+                     {} in all); those cycles sent neutral thrust",
+                    if new == 1 { "cycle" } else { "cycles" },
                     c.period.as_millis(),
                     c.skipped - self.skipped,
                     c.busy_max.as_secs_f64() * 1e3,
@@ -885,5 +950,48 @@ mod tests {
         ));
         assert!(parse_endpoint("serial:/dev/ttyUSB0").is_err());
         assert!(parse_endpoint("udpout:nohost").is_err());
+    }
+
+    #[test]
+    fn a_full_input_queue_drops_datagrams_and_counts_each() {
+        // A queue of 4 nobody reads; 40 datagrams in (the kernel's socket buffer holds them
+        // all): 4 queued, 36 dropped and counted, none lost uncounted.
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .unwrap();
+        rt.block_on(async {
+            let s = Arc::new(UdpSocket::bind("127.0.0.1:0").await.unwrap());
+            let to = s.local_addr().unwrap();
+            let (tx, mut rx) = mpsc::channel::<Input>(4);
+            let drops = Arc::new(AtomicU64::new(0));
+            spawn_udp_reader(0, s, tx, drops.clone());
+            let peer = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+            for i in 0..40u8 {
+                peer.send_to(&[i; 8], to).unwrap();
+            }
+            let end = tokio::time::Instant::now() + Duration::from_secs(5);
+            while drops.load(Ordering::Relaxed) < 36 && tokio::time::Instant::now() < end {
+                tokio::time::sleep(Duration::from_millis(5)).await;
+            }
+            assert_eq!(drops.load(Ordering::Relaxed), 36, "drops counted");
+            let mut queued = Vec::new();
+            while let Ok(Input::Datagram(_, _, d)) = rx.try_recv() {
+                queued.push(d[0]);
+            }
+            assert_eq!(queued, [0, 1, 2, 3], "the first four wait in the queue");
+        });
+    }
+
+    #[test]
+    fn cycle_delays_parse_and_pick_every_nth_cycle() {
+        let d = parse_cycle_delay("10:45").unwrap();
+        let slow: Vec<u64> = (0..30).filter(|n| d.for_cycle(*n).is_some()).collect();
+        assert_eq!(slow, [9, 19, 29]);
+        assert_eq!(d.for_cycle(9), Some(Duration::from_millis(45)));
+        for bad in ["", "10", "0:45", "10:0", "10:1001", "x:5", "10:-3"] {
+            let e = parse_cycle_delay(bad).unwrap_err();
+            assert!(e.contains("N:MS"), "{bad:?}: {e}");
+        }
     }
 }
