@@ -224,7 +224,12 @@ pub fn last_position(gs: &GroundStation) -> Option<(f64, f64)> {
 /// With the ground-station failsafe off (the test station sends no heartbeats), arms and starts
 /// a guided go-to 6 m north of (10, 10), then lets the boat get under way for 3 s.
 pub fn under_way(rig: &mut Rig) {
+    under_way_to(rig, 16.0, 10.0);
+}
+
+/// As [`under_way`], to (`north_m`, `east_m`).
+pub fn under_way_to(rig: &mut Rig, north_m: f64, east_m: f64) {
     rig.gs.wait_heartbeat(Duration::from_secs(5)).unwrap();
     assert_eq!(rig.gs.param_set("FS_GCS_ENABLE", 0.0).unwrap(), 0.0);
-    rig.go_to(16.0, 10.0, Duration::from_secs(3));
+    rig.go_to(north_m, east_m, Duration::from_secs(3));
 }
