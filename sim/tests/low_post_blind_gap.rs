@@ -5,6 +5,7 @@
 //! and the boat touches it, mostly without the ultrasonic stop tripping. Wanted: no contact in
 //! any of these lock-step runs (deterministic, seed 4). Found on 2026-12-21: contact in every
 //! case below. The SITL form of the problem is `tests/tests/sitl_low_obstacle.rs`.
+#![allow(clippy::unwrap_used)]
 
 use autopilot::world::{GridGeometry, Terrain, TerrainGrid};
 use sim::runner;
