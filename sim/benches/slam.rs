@@ -2,13 +2,15 @@
 //! multi-resolution Gauss–Newton matcher beside the brute-force correlative matcher
 //! (`autopilot::slam::correlative_match`, ±0.2 m at the 5 cm cells, ±5° in 0.25° steps) on the
 //! same scans against the same map, in the same run (goal: Gauss–Newton median ≤ 2 ms).
+//! `cargo bench -p sim --bench slam -- basin harbour` names the maps (default: basin).
 //!
 //! The trajectory is an exploration of a bundled map by the lock-step runner with the
 //! ground-truth pose source (the true pose at every control cycle); the scans are the RPLidar
 //! model's with noise (seed 1) at the true pose of each revolution. Each revolution: both
 //! matchers start from the same constant-velocity prediction; then `Slam::update` advances the
-//! SLAM (its time, match and map update, is printed too). Times are on-CPU time of the thread
-//! (`/proc/thread-self/schedstat`) where available, else wall-clock: the machine may be shared.
+//! SLAM (its time, match and map update, is printed too). Times are wall-clock, the least of
+//! three runs of the same (pure) match, so that a preemption on a shared machine does not count;
+//! the thread CPU clock of `/proc/thread-self/schedstat` ticks in 4 ms here, too coarse.
 
 use autopilot::frames::{wrap_pi, PoseNed};
 use autopilot::slam::{correlative_match, valid_points, CorrelativeWindow, SlamConfig};
@@ -21,24 +23,20 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 
-/// On-CPU time of this thread [s], `None` off Linux.
-fn thread_cpu_s() -> Option<f64> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
-    Some(ns * 1e-9)
-}
-
-/// Seconds `f` took (CPU time if known, else wall-clock) and its result.
+/// Wall-clock seconds `f` took and its result.
 fn timed<T>(f: impl FnOnce() -> T) -> (f64, T) {
-    let c0 = thread_cpu_s();
     let t0 = Instant::now();
     let out = black_box(f());
-    let wall = t0.elapsed().as_secs_f64();
-    let s = match (c0, thread_cpu_s()) {
-        (Some(a), Some(b)) => b - a,
-        _ => wall,
-    };
-    (s, out)
+    (t0.elapsed().as_secs_f64(), out)
+}
+
+/// The least wall-clock time of three calls of a pure `f`, and its result.
+fn least_of_three<T>(mut f: impl FnMut() -> T) -> (f64, T) {
+    let (mut best, out) = timed(&mut f);
+    for _ in 0..2 {
+        best = best.min(timed(&mut f).0);
+    }
+    (best, out)
 }
 
 fn quantile(v: &mut [f64], q: f64) -> f64 {
@@ -101,13 +99,13 @@ fn section(map: &str, seconds: f64) -> anyhow::Result<()> {
                 ),
                 _ => p,
             };
-            let (t, m) = timed(|| src.slam().match_points(&points, start));
+            let (t, m) = least_of_three(|| src.slam().match_points(&points, start));
             gn.push(t);
             if let Some((q, _)) = m {
                 gn_err.push(q.distance_m(truth));
             }
             let grid = &src.slam().levels()[0];
-            let (t, m) = timed(|| correlative_match(grid, &points, start, window));
+            let (t, m) = least_of_three(|| correlative_match(grid, &points, start, window));
             bf.push(t);
             if let Some((q, _)) = m {
                 bf_err.push(q.distance_m(truth));
@@ -123,11 +121,7 @@ fn section(map: &str, seconds: f64) -> anyhow::Result<()> {
     let (gm, gp) = (quantile(&mut gn, 0.5), quantile(&mut gn, 0.99));
     let (bm, bp) = (quantile(&mut bf, 0.5), quantile(&mut bf, 0.99));
     let (um, up) = (quantile(&mut upd, 0.5), quantile(&mut upd, 0.99));
-    let clock = if thread_cpu_s().is_some() {
-        "CPU time"
-    } else {
-        "wall-clock"
-    };
+    let clock = "wall-clock, least of 3 per revolution";
     println!(
         "{map}: {n} revolutions of a {:.0} s exploration ({:.0} valid beams each, lidar noise on), {clock}:",
         out.report.sim_time_s,
@@ -164,19 +158,24 @@ fn section(map: &str, seconds: f64) -> anyhow::Result<()> {
         sl.heading_rmse_deg,
         sl.diverged_reason.as_deref().unwrap_or("no")
     );
+    if sl.diverged {
+        println!("  (SLAM diverged: the times above are of matches against a lost map, not representative)");
+    }
     Ok(())
 }
 
 fn main() -> anyhow::Result<()> {
-    // `cargo bench` passes `--bench`; a further argument filters the maps by name.
-    let filter: Vec<String> = std::env::args()
+    // `cargo bench` passes `--bench`; further arguments name the maps (default: the basin; the
+    // harbour's start has one straight quay within the lidar's range and SLAM diverges there).
+    let mut maps: Vec<String> = std::env::args()
         .skip(1)
         .filter(|a| !a.starts_with("--"))
         .collect();
-    for (map, seconds) in [("basin", 60.0), ("harbour", 60.0)] {
-        if filter.is_empty() || filter.iter().any(|f| map.contains(f.as_str())) {
-            section(map, seconds)?;
-        }
+    if maps.is_empty() {
+        maps.push("basin".into());
+    }
+    for map in &maps {
+        section(map, 60.0)?;
     }
     Ok(())
 }
