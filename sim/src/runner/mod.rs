@@ -232,6 +232,10 @@ pub fn run(s: &Scenario, progress: &mut dyn FnMut(&Progress<'_>)) -> Result<RunO
         let mut out = pilot.step(now, &inputs);
         m.cycle_cpu_us.push(t0.elapsed().as_secs_f64() * 1e6);
         let gated = watch.gate(now, out.command);
+        if gated.command != out.command {
+            // As the daemon does: the rate limits restart from what went out.
+            pilot.command_sent(gated.command);
+        }
         out.command = gated.command;
         if gated.just_lost {
             events_log.push(format!(
