@@ -10,11 +10,10 @@
 //! docking bench (issue 10's acceptance: within 2 percentage points in the fixed mode and mode
 //! 1); see the runner's `slam_source` for what is measured. It does not yet:
 //! `sim bench --maps autopilot/maps --n 10 --seed 1 --modes fixed,1` docked 10/10 (fixed) and
-//! 9/10 (mode 1) within 5 cm and 3° with `--pose truth`, 4/10 and 6/10 with `--pose slam`. In the
-//! basin SLAM's pose is 2-6 cm off (ATE RMSE; the position along the 13 m basin drifts where
-//! neither end wall is within the lidar's 6 m), so docks settle 2-7 cm from the berth; in the
-//! harbour it diverges within seconds of the start, where the only wall within 6 m is one
-//! straight quay, which leaves the position along it free.
+//! 9/10 (mode 1) within 5 cm and 3° with `--pose truth`, 7/10 and 7/10 with `--pose slam`. The 7
+//! basin berths all dock with SLAM (ATE RMSE 7-33 mm, docks 5-43 mm from the berth); the 3
+//! harbour berths all fail: SLAM diverges within seconds of the harbour's start, where the only
+//! wall within the lidar's 6 m is one straight quay, which leaves the position along it free.
 
 use super::fields::{bad, string};
 use super::ScenarioError;
