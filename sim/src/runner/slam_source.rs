@@ -22,7 +22,8 @@ use std::collections::BTreeMap;
 /// 5 cm (basin) or 10 cm lattice, and a SLAM grid on the same lattice reads every wall face half
 /// a cell off the same way (with an ideal lidar, SLAM along a basin exploration settles 25 mm off
 /// in x and y); 4 cm cells meet that lattice only every 20 cm, as a real basin's walls meet no
-/// lattice at all. Basin exploration, seeds 1-10: ATE RMSE 18-57 mm at 5 cm, 22-30 mm at 4 cm.
+/// lattice at all. Basin exploration, ATE RMSE: 18-57 mm at 5 cm (seeds 1-5), 22-30 mm at 4 cm
+/// (seeds 1-10).
 pub const SLAM_RESOLUTION_M: f64 = 0.04;
 /// The SLAM map reaches this far beyond the world's extent on every side [m].
 pub const MAP_MARGIN_M: f64 = 1.0;
