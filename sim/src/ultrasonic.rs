@@ -137,12 +137,8 @@ impl World {
         half_cone_rad: f64,
         max_m: f64,
     ) -> Option<f64> {
-        let (i0, i1, j0, j1) = self.lattice_box(
-            x_ned_m - max_m,
-            x_ned_m + max_m,
-            y_ned_m - max_m,
-            y_ned_m + max_m,
-        )?;
+        let [x_lo, x_hi, y_lo, y_hi] = sector_box(x_ned_m, y_ned_m, axis_rad, half_cone_rad, max_m);
+        let (i0, i1, j0, j1) = self.lattice_box(x_lo, x_hi, y_lo, y_hi)?;
         let axis = axis_rad.sin_cos();
         let cos_half = half_cone_rad.cos();
         let edges = [
@@ -158,7 +154,12 @@ impl World {
                 }
                 let [x0, x1, y0, y1] = self.lattice_bounds(i, j);
                 let (qx, qy) = (x_ned_m.clamp(x0, x1), y_ned_m.clamp(y0, y1));
-                let near = (qx - x_ned_m).hypot(qy - y_ned_m);
+                let (ex, ey) = (qx - x_ned_m, qy - y_ned_m);
+                // Cheap reject before the exact distance (a relative margin keeps it exact).
+                if ex * ex + ey * ey > best * best * (1.0 + 1e-9) {
+                    continue;
+                }
+                let near = ex.hypot(ey);
                 if near > best || (found && near == best) {
                     continue;
                 }
@@ -182,6 +183,37 @@ impl World {
         }
         found.then_some(best)
     }
+}
+
+/// The NED box [x_min, x_max, y_min, y_max] around the sector of radius `max_m` and half angle
+/// `half_rad` about bearing `axis_rad` from (x, y), grown by the contact skin: every cell that
+/// can give a reading lies in it (the sector's corners are its apex, its two edge ends and its
+/// arc's extreme points on the N/E/S/W axes inside it).
+fn sector_box(x: f64, y: f64, axis_rad: f64, half_rad: f64, max_m: f64) -> [f64; 4] {
+    let half = half_rad.abs();
+    if half >= std::f64::consts::PI || !half.is_finite() {
+        return [
+            x - max_m - SKIN_M,
+            x + max_m + SKIN_M,
+            y - max_m - SKIN_M,
+            y + max_m + SKIN_M,
+        ];
+    }
+    let mut b = [x, x, y, y];
+    let mut add = |a: f64| {
+        let (s, c) = a.sin_cos();
+        let (px, py) = (x + max_m * c, y + max_m * s);
+        b = [b[0].min(px), b[1].max(px), b[2].min(py), b[3].max(py)];
+    };
+    add(axis_rad - half);
+    add(axis_rad + half);
+    for k in 0..4 {
+        let cardinal = f64::from(k) * std::f64::consts::FRAC_PI_2;
+        if autopilot::frames::wrap_pi(cardinal - axis_rad).abs() <= half {
+            add(cardinal);
+        }
+    }
+    [b[0] - SKIN_M, b[1] + SKIN_M, b[2] - SKIN_M, b[3] + SKIN_M]
 }
 
 /// Distance along the unit ray (x, y) + t·(dx, dy), t ≥ 0, at which it enters the box.
@@ -323,5 +355,31 @@ mod tests {
         // About half of 200 readings, all within 8-12 cm.
         assert!((60..140).contains(&spurious.len()), "{}", spurious.len());
         assert!(spurious.iter().all(|d| (0.08..=0.12).contains(d)));
+    }
+
+    #[test]
+    fn the_sector_box_holds_every_point_of_the_sector() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for _ in 0..2000 {
+            let (x, y) = (rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0));
+            let axis = rng.random_range(-7.0..7.0);
+            let half = rng.random_range(0.0..1.6);
+            let max = rng.random_range(0.1..4.0);
+            let [x0, x1, y0, y1] = sector_box(x, y, axis, half, max);
+            for _ in 0..20 {
+                let a = axis + half * rng.random_range(-1.0..=1.0);
+                let r = max * rng.random_range(0.0..=1.0);
+                let (px, py) = (x + r * a.cos(), y + r * a.sin());
+                // 1 nm of rounding.
+                assert!(
+                    px >= x0 + SKIN_M - 1e-9 && px <= x1 - SKIN_M + 1e-9,
+                    "x {px} m outside [{x0}, {x1}] m"
+                );
+                assert!(
+                    py >= y0 + SKIN_M - 1e-9 && py <= y1 - SKIN_M + 1e-9,
+                    "y {py} m outside [{y0}, {y1}] m"
+                );
+            }
+        }
     }
 }

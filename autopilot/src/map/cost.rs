@@ -64,6 +64,9 @@ pub struct CostMap {
     edt_from: Vec<bool>,
     edt_valid: bool,
     mask: Vec<bool>,
+    /// Squared distance [cells²] each cell's `dist_m` and `weight` were computed from (NaN:
+    /// none yet), so a rebuild recomputes them only where the distance changed.
+    weighed_d2: Vec<f64>,
     /// Unique stamp of the last rebuild (process-wide), for caches keyed on the contents.
     build: u64,
 }
@@ -88,6 +91,7 @@ impl CostMap {
             edt_from: vec![false; n],
             edt_valid: false,
             mask: vec![false; n],
+            weighed_d2: vec![f64::NAN; n],
             build: 0,
         }
     }
@@ -104,7 +108,8 @@ impl CostMap {
     /// construction; a map of another size is ignored and leaves the cost map unchanged).
     /// Linear in the number of cells; no allocation after the first call. The distance
     /// transform is skipped when the obstacles are exactly those of the last one (only free
-    /// and unknown water changed, the common case while exploring).
+    /// and unknown water changed, the common case while exploring), and a cell's distance and
+    /// weight are recomputed only where its distance changed (new obstacles move few).
     pub fn rebuild(&mut self, map: &OccupancyMap) {
         if map.size() != (self.geometry.rows, self.geometry.cols) {
             return;
@@ -132,18 +137,22 @@ impl CostMap {
             .edt
             .squared_cells()
             .iter()
+            .zip(&mut self.weighed_d2)
             .zip(log_odds)
             .zip(self.dist_m.iter_mut().zip(&mut self.weight))
             .zip(&mut self.class);
-        for (((&d2, &l), (dist, weight)), class) in cells {
-            let d_m = if d2 >= FAR * 0.5 {
-                f64::INFINITY
-            } else {
-                d2.sqrt() * res
-            };
-            *dist = d_m;
-            let w = 1.0 + gain / (off + d_m);
-            *weight = w;
+        for ((((&d2, weighed), &l), (dist, weight)), class) in cells {
+            // NaN never equals: the first rebuild computes every cell.
+            if d2 != *weighed {
+                *weighed = d2;
+                *dist = if d2 >= FAR * 0.5 {
+                    f64::INFINITY
+                } else {
+                    d2.sqrt() * res
+                };
+                *weight = 1.0 + gain / (off + *dist);
+            }
+            let w = *weight;
             *class = if d2 == 0.0 {
                 CellClass::Obstacle
             } else if d2 < r2 {
@@ -166,6 +175,7 @@ impl CostMap {
     /// obstacles (benchmarks of the full rebuild).
     pub fn invalidate(&mut self) {
         self.edt_valid = false;
+        self.weighed_d2.fill(f64::NAN);
     }
 
     /// A stamp unique to the last rebuild in this process (0 before the first): equal stamps

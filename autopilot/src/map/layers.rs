@@ -107,6 +107,11 @@ pub struct OccupancyMap {
     pub(super) tiles_r: usize,
     pub(super) tiles_c: usize,
     pub(super) tile_rev: Vec<u64>,
+    /// Proximity detections per tile (so a range reading skips its see-through pass over
+    /// tiles that hold none: the pass could only clear detections).
+    pub(super) tile_proximity: Vec<u32>,
+    /// Proximity detections made so far (a cell marked again counts again).
+    pub(super) proximity_marks: u64,
     pub(super) revision: u64,
 }
 
@@ -151,6 +156,8 @@ impl OccupancyMap {
             tiles_r,
             tiles_c,
             tile_rev: vec![0; tiles_r * tiles_c],
+            tile_proximity: vec![0; tiles_r * tiles_c],
+            proximity_marks: 0,
             revision: 0,
         })
     }
@@ -223,6 +230,13 @@ impl OccupancyMap {
         self.proximity(idx) || self.lidar(idx) == LidarState::Occupied
     }
 
+    /// Proximity detections made so far: increases with every cell the proximity layer marks
+    /// (the replanning policy replans when it does).
+    #[must_use]
+    pub fn proximity_marks(&self) -> u64 {
+        self.proximity_marks
+    }
+
     /// The map-wide revision: increases by one with every update that changed something.
     #[must_use]
     pub fn revision(&self) -> u64 {
@@ -230,13 +244,53 @@ impl OccupancyMap {
     }
 
     #[inline]
-    pub(super) fn touch_tile(&mut self, idx: usize) {
+    fn tile_of(&self, idx: usize) -> usize {
         let cols = self.geometry.cols;
-        let t = (idx / cols / self.params.tile_cells) * self.tiles_c
-            + (idx % cols) / self.params.tile_cells;
+        (idx / cols / self.params.tile_cells) * self.tiles_c + (idx % cols) / self.params.tile_cells
+    }
+
+    #[inline]
+    pub(super) fn touch_tile(&mut self, idx: usize) {
+        let t = self.tile_of(idx);
         if let Some(r) = self.tile_rev.get_mut(t) {
             *r = self.revision;
         }
+    }
+
+    /// Sets or clears the proximity detection of cell `idx` (keeping the per-tile counts);
+    /// returns whether it changed. The tile revision is touched on a change.
+    pub(super) fn set_proximity_cell(&mut self, idx: usize, on: bool) -> bool {
+        let Some(cell) = self.proximity.get_mut(idx) else {
+            return false;
+        };
+        if (*cell != 0) == on {
+            return false;
+        }
+        *cell = u8::from(on);
+        self.proximity_marks += u64::from(on);
+        let t = self.tile_of(idx);
+        if let Some(n) = self.tile_proximity.get_mut(t) {
+            *n = if on { *n + 1 } else { n.saturating_sub(1) };
+        }
+        self.touch_tile(idx);
+        true
+    }
+
+    /// Whether any proximity detection lies in the tiles overlapping the grid-coordinate box
+    /// rows `r0..=r1`, columns `c0..=c1` (clamped to the map).
+    pub(super) fn any_proximity_in(&self, (r0, r1): (f64, f64), (c0, c1): (f64, f64)) -> bool {
+        let (rows, cols) = self.size();
+        let ts = self.params.tile_cells;
+        let clamp = |v: f64, n: usize| (v.max(0.0) as usize).min(n - 1) / ts;
+        let (tr0, tr1) = (clamp(r0.floor(), rows), clamp(r1.ceil(), rows));
+        let (tc0, tc1) = (clamp(c0.floor(), cols), clamp(c1.ceil(), cols));
+        (tr0..=tr1).any(|tr| {
+            (tc0..=tc1).any(|tc| {
+                self.tile_proximity
+                    .get(tr * self.tiles_c + tc)
+                    .is_some_and(|&n| n > 0)
+            })
+        })
     }
 
     /// Sets a cell's lidar state directly (a known map, e.g. for tests or a prior chart).

@@ -20,8 +20,7 @@ impl OccupancyMap {
             };
             m.set_lidar(i, state);
             if *t == Terrain::Low {
-                m.proximity[i] = 1;
-                m.touch_tile(i);
+                m.set_proximity_cell(i, true);
             }
         }
         Ok(m)

@@ -62,6 +62,15 @@ impl OccupancyMap {
         let mark = echo && d < p.proximity_max_m;
         // Cells nearer than the echo by more than half a cell were seen through.
         let clear_len = (d - 0.5 * res).max(0.0);
+        // The see-through pass only clears detections: skip it when the disc it sweeps holds
+        // none (exact, by the per-tile counts).
+        let reach = clear_len / res + 1.0;
+        let see_through = p.proximity_clear_after > 0
+            && clear_len > 0.0
+            && self.any_proximity_in(
+                (start.0 - reach, start.0 + reach),
+                (start.1 - reach, start.1 + reach),
+            );
         // Two passes: first what the cone saw through, then the echo arc (a fresh echo wins).
         for (phase, k) in (0..2).flat_map(|ph| (0..n_rays).map(move |k| (ph, k))) {
             let a = if n_rays == 1 {
@@ -70,7 +79,7 @@ impl OccupancyMap {
                 yaw - half + 2.0 * half * (k as f64) / ((n_rays - 1) as f64)
             };
             let (s, c) = a.sin_cos();
-            if phase == 0 && p.proximity_clear_after > 0 && clear_len > 0.0 {
+            if phase == 0 && see_through {
                 let end = (start.0 - c * clear_len / res, start.1 + s * clear_len / res);
                 traverse(rows, cols, start, end, |r, col, _| {
                     let idx = r * cols + col;
@@ -80,10 +89,10 @@ impl OccupancyMap {
                             self.proximity_misses[idx] =
                                 self.proximity_misses[idx].saturating_add(1);
                             if self.proximity_misses[idx] >= p.proximity_clear_after {
-                                self.proximity[idx] = 0;
                                 self.proximity_misses[idx] = 0;
-                                cleared += 1;
-                                self.touch_tile(idx);
+                                if self.set_proximity_cell(idx, false) {
+                                    cleared += 1;
+                                }
                             }
                         }
                     }
@@ -96,10 +105,8 @@ impl OccupancyMap {
                     let idx = er as usize * cols + ec as usize;
                     if self.lidar(idx) != LidarState::Occupied {
                         self.proximity_misses[idx] = 0;
-                        if self.proximity[idx] == 0 {
-                            self.proximity[idx] = 1;
+                        if self.set_proximity_cell(idx, true) {
                             marked += 1;
-                            self.touch_tile(idx);
                         }
                     }
                 }

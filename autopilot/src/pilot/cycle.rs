@@ -200,9 +200,8 @@ impl Pilot {
             self.last_activity,
             self.nav.path().map(|p| p.points.as_slice()),
         );
-        // Map update → cost map (rebuilt on change) → sequencer (plans on demand) → PD → allocation.
+        // Map update → sequencer (plans on demand, on a cost map rebuilt then) → PD → allocation.
         self.nav.sense(pose, inputs.scan, inputs.ranges);
-        self.nav.refresh_cost(now);
         let mut demand = self
             .sequencer
             .step(now, pose, velocity, &mut self.nav, &mut events);

@@ -250,6 +250,7 @@ impl Sequencer {
                     }
                 }
                 if repick || goal.is_none() {
+                    nav.refresh_cost(now);
                     let next = self.frontiers.next_goal(nav.map(), nav.cost(), pose);
                     if next != goal {
                         best_m = f64::INFINITY;

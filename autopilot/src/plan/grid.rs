@@ -213,11 +213,12 @@ impl Planner {
             inner: &weights,
             start: s,
         };
-        // A long query reaches most of the grid: loading every weight first (one pass) and
-        // searching on the loaded grid is faster then; a short one asks only the cells it
-        // reaches. Both are the same exact search.
+        // A long query reaches most of the grid, and on a harbour-sized grid a short one still
+        // expands a good part of it (the eq. 5.6 weights make the heuristic weak): loading every
+        // weight first (one pass) and searching on the loaded grid is faster then; a short
+        // query on a large grid asks only the cells it reaches. Both are the same exact search.
         let (dr, dc) = ((s / cols).abs_diff(g / cols), (s % cols).abs_diff(g % cols));
-        let far = 16 * (dr * dr + dc * dc) >= rows * cols;
+        let far = rows * cols <= PREPARE_ALWAYS_CELLS || 16 * (dr * dr + dc * dc) >= rows * cols;
         let result = if far {
             self.astar.prepare(&start_ok);
             self.astar.search_prepared(s, g)
@@ -253,9 +254,14 @@ impl Planner {
             cost: stats.cost * res,
             through_unknown,
             expanded: stats.expanded,
+            allowed_clearance_m: d_allow,
         })
     }
 }
+
+/// Grids up to this many cells are always loaded whole before a search (the lock-step bench:
+/// on the 256 × 256 harbour, 20 % less loop time than asking cell by cell).
+const PREPARE_ALWAYS_CELLS: usize = 1 << 18;
 
 /// Wraps the weights so the start cell is always allowed (the vessel is there), at the
 /// smallest weight.

@@ -6,6 +6,7 @@
 //! - [`HybridPlanner`]: heading-aware Hybrid A* on (x, y, ψ) with a minimum turning radius and a
 //!   Dubins shot to the goal pose ([`dubins`]), for modes that cannot move sideways.
 //! - [`scen`]: Moving AI `.scen` files and octile queries.
+//! - [`still_clear`]: whether a path is still traversable after a map change, on the map.
 //! - [`setpoint`]: the look-ahead point on the path the LOS steering aims at (thesis 5.2.1).
 //!
 //! ```no_run
@@ -18,6 +19,7 @@
 //! ```
 
 pub mod astar;
+mod clear;
 pub mod dubins;
 mod grid;
 pub mod heap;
@@ -26,6 +28,7 @@ mod path;
 pub mod scen;
 pub mod setpoint;
 
+pub use clear::still_clear;
 pub use grid::{PlanError, Planner, PlannerParams};
 pub use hybrid::{HybridParams, HybridPlanner, PosePath};
 pub use path::{resample, Path, PointNed};

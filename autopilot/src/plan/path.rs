@@ -45,9 +45,22 @@ pub struct Path {
     pub through_unknown: bool,
     /// Search nodes expanded.
     pub expanded: usize,
+    /// Obstacle distance the path was allowed to come down to [m]: the inflation radius, or
+    /// less where its start or goal lies inside the inflation (a berth, a boat leaving one).
+    pub allowed_clearance_m: f64,
 }
 
 impl Path {
+    /// Index and distance [m] of the path point nearest to `p` (`None` for an empty path).
+    #[must_use]
+    pub fn nearest(&self, p: PointNed) -> Option<(usize, f64)> {
+        self.points
+            .iter()
+            .enumerate()
+            .map(|(i, q)| (i, q.distance_m(p)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
     /// Polyline length of `points` [m].
     #[must_use]
     pub fn polyline_length_m(points: &[PointNed]) -> f64 {
