@@ -8,6 +8,8 @@
 //! cross-track error of the path segment, α_k its direction and Δ the lookahead. Pure: time
 //! steps are passed in.
 
+pub mod manoeuvre;
+
 use crate::frames::{wrap_pi, PoseNed};
 use serde::{Deserialize, Serialize};
 
