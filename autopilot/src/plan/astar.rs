@@ -84,13 +84,13 @@ pub struct SearchStats {
 
 /// One visited cell of the current query (dense, in visit order).
 #[derive(Debug, Clone, Copy)]
-struct Visit {
+pub(super) struct Visit {
     /// Best cost so far; `f64::NEG_INFINITY` once closed.
-    g: f64,
+    pub(super) g: f64,
     /// Padded cell index.
-    cell: u32,
+    pub(super) cell: u32,
     /// Visit slot of the predecessor.
-    parent: u32,
+    pub(super) parent: u32,
 }
 
 /// Reusable A* search state for one grid size.
@@ -107,20 +107,23 @@ pub struct GridAstar {
     rows: usize,
     cols: usize,
     /// Padded row length (cols + 2).
-    stride: usize,
+    pub(super) stride: usize,
     /// Padded weights (∞ = blocked).
-    w: Vec<f64>,
+    pub(super) w: Vec<f64>,
     /// Padded allowed-move masks (bit k = move k of [`MOVES`]).
     moves: Vec<u8>,
-    /// All finite weights are this one value (plain passable grids): no weight reads needed.
+    /// All finite weights are this one value (plain passable grids): searched by jump point
+    /// search ([`super::jps`]), no weight reads needed.
     uniform: Option<f64>,
     /// Heuristic scale of the prepared weights.
     h_scale: f64,
     /// Padded cell → visit slot of the current query (valid when the visit names the cell).
-    slot: Vec<u32>,
-    visits: Vec<Visit>,
-    heap: QuadHeap,
+    pub(super) slot: Vec<u32>,
+    pub(super) visits: Vec<Visit>,
+    pub(super) heap: QuadHeap,
     path: Vec<usize>,
+    /// Jump point search: the directions to search from the current jump point.
+    pub(super) dirs: Vec<(isize, isize)>,
 }
 
 /// The 8 moves: (d_row, d_col, step length in cells); orthogonal moves first.
@@ -395,7 +398,7 @@ impl GridAstar {
             return Err(SearchError::GoalBlocked(goal));
         }
         let found = match self.uniform {
-            Some(u) => self.run::<true>(ps, pg, u),
+            Some(u) => self.run_jps(ps, pg, u),
             None => self.run::<false>(ps, pg, 0.0),
         };
         match found {
@@ -405,6 +408,18 @@ impl GridAstar {
             }
             None => Err(SearchError::Unreachable),
         }
+    }
+
+    /// The plain A* on the prepared uniform grid (the oracle jump point search is tested
+    /// against): the optimal cost, or `None` when unreachable or an end is blocked.
+    #[cfg(test)]
+    pub(super) fn plain_uniform(&mut self, start: usize, goal: usize) -> Option<f64> {
+        let (ps, pg) = (self.padded(start), self.padded(goal));
+        let u = self.uniform?;
+        if !(self.w[ps].is_finite() && self.w[pg].is_finite()) {
+            return None;
+        }
+        self.run::<true>(ps, pg, u).map(|(_, st)| st.cost)
     }
 
     /// The search loop; `UNIFORM`: every passable cell weighs `w_uniform`.
@@ -500,11 +515,26 @@ impl GridAstar {
     fn build_path(&mut self, goal_slot: usize) {
         self.path.clear();
         let mut s = goal_slot;
+        let stride = self.stride;
         loop {
             let v = self.visits[s];
-            self.path.push(self.unpadded(v.cell as usize));
+            let cell = v.cell as usize;
+            self.path.push(self.unpadded(cell));
             if s == 0 {
                 break;
+            }
+            // Jump point search links jump points: fill in the cells of the straight or
+            // diagonal line between them (one step for the plain search).
+            let prev = self.visits[v.parent as usize].cell as usize;
+            let (dr, dc) = (
+                ((prev / stride) as isize - (cell / stride) as isize).signum(),
+                ((prev % stride) as isize - (cell % stride) as isize).signum(),
+            );
+            let step = dr * stride as isize + dc;
+            let mut p = cell.wrapping_add_signed(step);
+            while p != prev && step != 0 {
+                self.path.push(self.unpadded(p));
+                p = p.wrapping_add_signed(step);
             }
             s = v.parent as usize;
         }

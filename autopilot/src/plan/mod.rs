@@ -24,6 +24,7 @@ pub mod dubins;
 mod grid;
 pub mod heap;
 mod hybrid;
+mod jps;
 mod path;
 pub mod scen;
 pub mod setpoint;
