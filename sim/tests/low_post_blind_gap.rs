@@ -1,19 +1,23 @@
-//! A KNOWN FAILURE of issue 9 (ignored in CI; `cargo test -p sim --test low_post_blind_gap --
-//! --ignored --nocapture`, seconds): small low posts (0.2 m square, below the lidar plane) off
-//! the start heading, on the line of a go-to. The four ultrasonic cones (±15° at the bow, sides
-//! and stern) leave 60° gaps; a post in a gap is not seen until the boat has turned towards it,
-//! and the boat touches it, mostly without the ultrasonic stop tripping. Wanted: no contact in
-//! any of these lock-step runs (deterministic, seed 4). Found on 2026-12-21: contact in every
-//! case below. The SITL form of the problem is `tests/tests/sitl_low_obstacle.rs`.
+//! Issue 9: small low posts (0.2 m square, below the lidar plane) off the start heading, on
+//! the line of a go-to (`cargo test -p sim --test low_post_blind_gap -- --nocapture`, seconds).
+//! The four ultrasonic cones (±15° at the bow, sides and stern) leave 60° gaps; a boat that
+//! moves off towards the goal at once carries its hull into the gap before any sensor has
+//! looked there, and touched the posts at (45°, 1.2 m), (45°, 1.4 m) and (60°, 1.2 m) (main
+//! 9d7229c). The pilot now looks before it goes (`autopilot::pilot::turn_first`): it turns
+//! on the spot until the way ahead is within the bow cone, so the bow sensor finds the post
+//! (the proximity layer marks it, the path is replanned around it). Wanted: no contact and
+//! the go-to completed within 90 s (main 9d7229c took 45-48 s where it completed; looking first, 52-58 s), in every lock-step run (deterministic, seed 4).
+//! The SITL form of the problem is `tests/tests/sitl_low_obstacle.rs`.
 #![allow(clippy::unwrap_used)]
 
 use autopilot::world::{GridGeometry, Terrain, TerrainGrid};
+use sim::report::Outcome;
 use sim::runner;
 use sim::scenario::Scenario;
 
 /// Contacts of a go-to from (10, 10) heading north towards `bearing_deg`, 6 m, with a post
-/// `distance_m` from the start on that line; and the ultrasonic stops said.
-fn run(bearing_deg: f64, distance_m: f64) -> (u64, Vec<String>) {
+/// `distance_m` from the start on that line; how the run ended; and the ultrasonic stops said.
+fn run(bearing_deg: f64, distance_m: f64) -> (u64, Outcome, f64, Vec<String>) {
     let geometry = GridGeometry {
         rows: 200,
         cols: 200,
@@ -39,7 +43,7 @@ fn run(bearing_deg: f64, distance_m: f64) -> (u64, Vec<String>) {
     let scenario = Scenario::parse(
         &format!(
             "map = \"low.png\"\nresolution = 0.1\nstart = [10.0, 10.0, 0.0]\nseed = 4\n\
-             time_limit_s = 60\n[[items]]\nkind = \"waypoint\"\nposition = [{}, {}]\n",
+             time_limit_s = 90\n[[items]]\nkind = \"waypoint\"\nposition = [{}, {}]\n",
             goal.0, goal.1
         ),
         &dir,
@@ -57,20 +61,35 @@ fn run(bearing_deg: f64, distance_m: f64) -> (u64, Vec<String>) {
     })
     .unwrap();
     std::fs::remove_dir_all(&dir).ok();
-    (out.report.contacts, stops)
+    (
+        out.report.contacts,
+        out.report.outcome,
+        out.report.sim_time_s,
+        stops,
+    )
 }
 
 #[test]
-#[ignore = "known failure: low posts in the ultrasonic cones' blind gaps are touched"]
 fn low_posts_in_the_ultrasonic_blind_gaps_are_not_touched() {
     let mut touched = Vec::new();
+    let mut unfinished = Vec::new();
     for (bearing_deg, distance_m) in [(45.0, 1.2), (45.0, 1.4), (45.0, 1.6), (60.0, 1.2)] {
-        let (contacts, stops) = run(bearing_deg, distance_m);
-        eprintln!("post at {bearing_deg}°, {distance_m} m: {contacts} contacts, stops {stops:?}");
+        let (contacts, outcome, t_s, stops) = run(bearing_deg, distance_m);
+        eprintln!(
+            "post at {bearing_deg}°, {distance_m} m: {contacts} contacts, {outcome:?} at \
+             {t_s:.1} s, stops {stops:?}"
+        );
         if contacts > 0 {
             touched.push((bearing_deg, distance_m, contacts));
         }
+        if outcome != Outcome::Completed {
+            unfinished.push((bearing_deg, distance_m, outcome));
+        }
     }
+    assert!(
+        unfinished.is_empty(),
+        "go-to not completed within 90 s (bearing deg, distance m, outcome): {unfinished:?}"
+    );
     assert!(
         touched.is_empty(),
         "touched (bearing deg, distance m, contacts): {touched:?}"

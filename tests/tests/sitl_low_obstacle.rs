@@ -8,14 +8,16 @@
 //!
 //! KNOWN FAILURE (issue 9), so the test is ignored in CI; run it with
 //! `cargo test -p saucer-tests --test sitl_low_obstacle -- --ignored --nocapture` (about 40 s).
-//! The wall is first read at about 1 m and marked, the path is replanned around it, and the hull
-//! still touches the wall during the detour and sticks there (the observer then rejects poses):
-//! in one run at the wall's east end, which the bow sensor's ±15° cone never saw and which lay
-//! in the 60° gap between the bow and port cones while the boat headed north-east; in another
-//! at its south face while turning west, with 36 cells of the wall in the proximity layer. The
-//! ultrasonic stop never trips: it watches only the direction of travel, and the wall is met
-//! sideways. The same class shows in the lock-step simulator: small low posts 1.1-1.6 m away
-//! at 30-60° off the start heading are touched in 9 of 12 runs.
+//! Before the pilot looked before it went (`autopilot::pilot::turn_first`, main 9d7229c) the
+//! wall was first read at about 1 m and marked, the path replanned around it, and the hull
+//! still touched the wall during the detour and stuck there: once at the wall's east end, in
+//! the 60° gap between the bow and port cones, once at its south face while turning west.
+//! With turn-first, two runs on 2026-12-21 (machine shared by 4 agents): 0 contacts, 29 and 57
+//! proximity cells at the wall, the second run around the wall's west end (east 8.5 m at its
+//! row); neither go-to completed within the 35 s (the second was 0.3 m short of the goal's
+//! north, 1.1 m of its east, at 35 s). Still missing: the detour itself is met under way (the
+//! turn-first rule only turns from rest), and the 35 s are not met. The lock-step form of the
+//! blind-gap problem (`sim/tests/low_post_blind_gap.rs`) passes.
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use autopilot::frames::PoseNed;
@@ -33,7 +35,7 @@ fn in_wall(x: f64, y: f64) -> bool {
 }
 
 #[test]
-#[ignore = "known failure: the detour touches the low wall's unseen end (see the module docs)"]
+#[ignore = "known failure: the go-to around the low wall does not complete within 35 s (see the module docs)"]
 fn a_low_wall_only_the_ultrasonic_sensors_see_is_mapped_and_avoided() {
     let open = autopilot::world::bundled("open").unwrap().grid;
     let g = *open.geometry();

@@ -125,6 +125,7 @@ impl Pilot {
         let allocator = allocation::allocator_for(cfg.mode, cfg.allocation)?;
         let mut sequencer = Sequencer::new(cfg.tasks, cfg.dock);
         sequencer.set_can_sway(allocator.capabilities().can_sway);
+        sequencer.set_can_yaw_in_place(allocator.capabilities().can_yaw_in_place);
         Ok(Self {
             nav,
             allocator,

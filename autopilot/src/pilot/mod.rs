@@ -18,6 +18,7 @@ pub mod navigation;
 pub mod proximity_stop;
 pub mod sequence;
 mod task;
+pub mod turn_first;
 
 pub use cycle::{Pilot, PilotConfig, PilotError, MAX_RATE_DT_S};
 pub use io::{Activity, Event, Inputs, Outputs, PoseMeasurement, Telemetry};

@@ -14,6 +14,7 @@ use super::explore::Frontiers;
 use super::io::{Activity, Event};
 use super::navigation::Navigation;
 use super::task::{DockAttitude, Task};
+use super::turn_first::{TurnFirst, TurnFirstParams};
 use crate::frames::{wrap_pi, PoseNed, VelocityBody};
 use crate::guidance::los_heading;
 use crate::plan::setpoint::setpoint;
@@ -59,6 +60,9 @@ pub struct DockParams {
     pub reached_m: f64,
     /// Give up a task when no path could be planned for this long [s].
     pub no_path_timeout_s: f64,
+    /// Look before you go: a boat that can turn on the spot turns to the direction of travel
+    /// before it moves outside its bow sensor's cone (open-water path following only).
+    pub turn_first: TurnFirstParams,
 }
 
 impl Default for DockParams {
@@ -78,6 +82,7 @@ impl Default for DockParams {
             open_water_lookahead_m: 0.0,
             reached_m: 0.25,
             no_path_timeout_s: 30.0,
+            turn_first: TurnFirstParams::default(),
         }
     }
 }
@@ -141,6 +146,11 @@ pub struct Sequencer {
     staging_cache: Option<(u64, PoseNed, PoseNed)>,
     /// Whether the allocation mode can sway (false: no open-water look-ahead).
     can_sway: bool,
+    /// Whether the allocation mode can turn on the spot (false: no turn-first).
+    can_yaw_in_place: bool,
+    turn_first: TurnFirst,
+    /// The boat's speed over water this cycle [m/s] (the turn-first rule starts turns at rest).
+    speed_mps: f64,
 }
 
 /// What the sequencer asks of the controller this cycle.
@@ -169,6 +179,9 @@ impl Sequencer {
             hold_at: None,
             staging_cache: None,
             can_sway: true,
+            can_yaw_in_place: true,
+            turn_first: TurnFirst::new(params.turn_first),
+            speed_mps: 0.0,
         }
     }
 
@@ -176,6 +189,18 @@ impl Sequencer {
     /// that cannot (modes 2-4) turns in wide arcs and keeps the slow look-ahead in open water.
     pub fn set_can_sway(&mut self, can_sway: bool) {
         self.can_sway = can_sway;
+    }
+
+    /// Tells the sequencer whether the allocation mode can produce a pure yaw moment. A boat
+    /// that cannot (modes 3 and 4) does not stop to turn before it goes (see `turn_first`).
+    pub fn set_can_yaw_in_place(&mut self, can: bool) {
+        self.can_yaw_in_place = can;
+    }
+
+    /// Turns on the spot before going (`turn_first`) so far.
+    #[must_use]
+    pub fn turns_first(&self) -> u64 {
+        self.turn_first.turns()
     }
 
     /// Replaces the mission with `tasks`, started on the next cycle. The map, the frontier
@@ -188,6 +213,7 @@ impl Sequencer {
         self.tries = 0;
         self.no_path_since = None;
         self.hold_at = None;
+        self.turn_first.reset();
     }
 
     /// Index of the current task (`None` when done).
@@ -210,6 +236,7 @@ impl Sequencer {
         }
         let p = self.params;
         let speed = velocity.u_mps.hypot(velocity.v_mps);
+        self.speed_mps = speed;
         match self.phase {
             Phase::Start => self.hold(pose),
             Phase::Done { at } => Demand {
@@ -490,6 +517,7 @@ impl Sequencer {
         events: &mut Vec<Event>,
     ) -> Option<PoseNed> {
         let p = self.params;
+        let speed_mps = self.speed_mps;
         // Distance from the boat to the nearest obstacle [m] (cell centres).
         let clearance = nav
             .cost()
@@ -518,14 +546,20 @@ impl Sequencer {
                 } else {
                     pose.psi_rad
                 };
+                let blend = heading.map_or(0.0, |_| ((1.2 - d_goal) / 0.9).clamp(0.0, 1.0));
                 let psi = match heading {
-                    Some(h) => {
-                        let w = ((1.2 - d_goal) / 0.9).clamp(0.0, 1.0);
-                        wrap_pi(los + w * wrap_pi(h - los))
-                    }
+                    Some(h) => wrap_pi(los + blend * wrap_pi(h - los)),
                     None => los,
                 };
-                Some(PoseNed::new(target.x_m, target.y_m, psi))
+                let wanted = PoseNed::new(target.x_m, target.y_m, psi);
+                // Look before you go, while the heading is the direction of travel (not in the
+                // blend to a goal heading, nor for a target too near to give a direction).
+                if self.can_yaw_in_place && blend == 0.0 && d_target > 0.2 {
+                    Some(self.turn_first.setpoint(now, pose, speed_mps, wanted))
+                } else {
+                    self.turn_first.reset();
+                    Some(wanted)
+                }
             }
             Err(e) => {
                 if self.no_path_since.is_none() {
