@@ -110,10 +110,10 @@ fn section(map: &str, seconds: f64) -> anyhow::Result<()> {
             if let Some((q, _)) = m {
                 bf_err.push(q.distance_m(truth));
             }
-            let (t, _) = timed(|| src.revolution(&scan, truth));
+            let (t, _) = timed(|| src.revolution(&scan, truth, None));
             upd.push(t);
         } else {
-            src.revolution(&scan, truth);
+            src.revolution(&scan, truth, None);
         }
         prev = [prev[1], Some(src.slam().pose())];
     }

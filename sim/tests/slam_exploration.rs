@@ -1,9 +1,9 @@
 //! Issue 10's acceptance, shortened for CI: exploring the bundled basin with `pose = "slam"`
 //! (lidar noise on, the autopilot steered by the SLAM pose alone) for 90 s, over three seeds.
 //!
-//! Asserted: no divergence, heading RMSE ≤ 1° (the issue's target) and ATE RMSE ≤ 3.5 cm per run
-//! (the issue asks 3 cm). Seeds 1-10 gave 21.6-30.4 mm (heading RMSE 0.09-0.25°): 3 cm is met by
-//! 9 of 10 runs, seed 2 (in this test) misses it by 0.4 mm. The
+//! Asserted: no divergence, heading RMSE ≤ 1° and ATE RMSE ≤ 3 cm per run (the issue's targets).
+//! Seeds 1-3 give 26.8, 24.7 and 25.3 mm (heading RMSE 0.20, 0.20, 0.13°) since the matcher keeps
+//! the prediction along directions the scan does not constrain (seed 2 was 30.4 mm before). The
 //! error grows along the basin's 13 m length where neither end wall is within the lidar's 6 m
 //! (only the side walls and two small obstacles fix the position along it; the largest single
 //! error is 5-7 cm there) and shrinks when the boat comes back towards the start.
@@ -22,7 +22,7 @@ pose = "slam"
 "#;
 
 #[test]
-fn slam_explores_the_basin_within_three_and_a_half_centimetres_and_one_degree() {
+fn slam_explores_the_basin_within_three_centimetres_and_one_degree() {
     let base = Scenario::parse(BASIN_EXPLORE, Path::new(".")).unwrap();
     assert_eq!(base.pose, PoseSource::Slam);
     for seed in [1, 2, 3] {
@@ -57,9 +57,9 @@ fn slam_explores_the_basin_within_three_and_a_half_centimetres_and_one_degree() 
             r.sim_time_s
         );
         assert!(!sl.diverged, "seed {seed}: {:?}", sl.diverged_reason);
-        // Issue 10: ATE RMSE ≤ 3 cm (here ≤ 3.5 cm, see above), heading RMSE ≤ 1°.
+        // Issue 10: ATE RMSE ≤ 3 cm, heading RMSE ≤ 1°.
         assert!(
-            sl.ate_rmse_m <= 0.035,
+            sl.ate_rmse_m <= 0.03,
             "seed {seed}: ATE RMSE {} m",
             sl.ate_rmse_m
         );

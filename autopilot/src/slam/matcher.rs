@@ -56,16 +56,30 @@ pub(crate) fn normal_equations(
 /// Runs up to `iterations` Gauss–Newton steps from `start`; stops early when a step is
 /// below 1e-5 m and 1e-5 rad. `None` when the Hessian is singular (nothing to match) or the
 /// step is not finite.
+///
+/// `weak`: orthonormal directions in [x, y, ψ·1 m] that the scan does not constrain
+/// ([`super::degeneracy`]); the step is solved in their orthogonal complement, so the pose does
+/// not move from `start` (the prediction) along them: with P the projector onto the
+/// complement and Q = Σ vvᵀ, (PHP + sQ)δ = Pg, s = tr H / 3 for the conditioning.
 pub(crate) fn gauss_newton(
     grid: &OccupancyGrid,
     points_body: &[[f64; 2]],
     start: PoseNed,
     iterations: usize,
+    weak: &[Vector3<f64>],
 ) -> Option<PoseNed> {
+    let q: Matrix3<f64> = weak.iter().map(|v| v * v.transpose()).sum();
+    let p = Matrix3::identity() - q;
     let mut pose = start;
     for _ in 0..iterations {
         let n = normal_equations(grid, points_body, pose);
-        let step = n.hessian.cholesky()?.solve(&n.gradient);
+        let (h, g) = if weak.is_empty() {
+            (n.hessian, n.gradient)
+        } else {
+            let scale = n.hessian.trace() / 3.0;
+            (p * n.hessian * p + q * scale, p * n.gradient)
+        };
+        let step = h.cholesky()?.solve(&g);
         if !step.iter().all(|v| v.is_finite()) {
             return None;
         }

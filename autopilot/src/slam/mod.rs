@@ -3,7 +3,10 @@
 //! the Basin-relative frame is where SLAM starts).
 //!
 //! Each revolution is matched coarse-to-fine ([`SlamConfig::levels`] grids, each half the
-//! resolution of the previous) by Gauss–Newton on Σ(1 − M(Sᵢ(ξ)))² ([`matcher`]); the map is
+//! resolution of the previous) by Gauss–Newton on Σ(1 − M(Sᵢ(ξ)))² ([`matcher`]); along
+//! directions the scan's surfaces do not constrain (one straight wall in range: the position
+//! along it), found from the scan's own normals ([`degeneracy`]), the step is zero, so the pose
+//! stays at the prediction (the odometry hint, else the last motion repeated). The map is
 //! updated only after the pose moved [`SlamConfig::map_update_distance_m`] or turned
 //! [`SlamConfig::map_update_angle_rad`]. Every revolution returns an [`Outcome`] with a
 //! covariance from the Hessian and a [`Status`]: a poor match score or a jump beyond a bound
@@ -13,6 +16,7 @@
 //! `runner::slam_source`) feeds it each lidar revolution; the daemon does not use it yet.
 
 mod correlative;
+mod degeneracy;
 mod grid;
 mod matcher;
 
@@ -306,6 +310,10 @@ impl Slam {
     /// pose kept, see [`SlamConfig::constant_velocity`]). Never panics on odd scans: they give
     /// [`Status::TooFewBeams`].
     pub fn update(&mut self, scan: &Scan, odometry_hint: Option<PoseNed>) -> Outcome {
+        self.update_inner(scan, odometry_hint)
+    }
+
+    fn update_inner(&mut self, scan: &Scan, odometry_hint: Option<PoseNed>) -> Outcome {
         self.counters.revolutions += 1;
         let points = valid_points(scan);
         let hint = odometry_hint.filter(|p| p.to_vector().iter().all(|v| v.is_finite()));
@@ -336,7 +344,8 @@ impl Slam {
                 map_updated: true,
             };
         }
-        let Some((estimate, n)) = self.gauss_newton(&points, prediction) else {
+        let weak = degeneracy::weak_directions(&points, prediction.psi_rad);
+        let Some((estimate, n)) = self.gauss_newton(&points, prediction, &weak) else {
             return self.fail(prediction, Status::Degenerate, 0.0);
         };
         let score = score(&n, points.len());
@@ -377,7 +386,8 @@ impl Slam {
     /// are singular. For benchmarks and diagnostics beside [`correlative_match`].
     #[must_use]
     pub fn match_points(&self, points_body: &[[f64; 2]], start: PoseNed) -> Option<(PoseNed, f64)> {
-        self.gauss_newton(points_body, start)
+        let weak = degeneracy::weak_directions(points_body, start.psi_rad);
+        self.gauss_newton(points_body, start, &weak)
             .map(|(p, n)| (p, score(&n, points_body.len())))
     }
 
@@ -385,10 +395,12 @@ impl Slam {
         &self,
         points_body: &[[f64; 2]],
         start: PoseNed,
+        weak: &[nalgebra::Vector3<f64>],
     ) -> Option<(PoseNed, matcher::Normal)> {
         let mut estimate = start;
         for grid in self.levels.iter().rev() {
-            estimate = matcher::gauss_newton(grid, points_body, estimate, self.config.iterations)?;
+            estimate =
+                matcher::gauss_newton(grid, points_body, estimate, self.config.iterations, weak)?;
         }
         Some((
             estimate,

@@ -258,3 +258,40 @@ fn bad_configuration_is_a_typed_error() {
     let neg = GridGeometry::new(10, 10, -0.05, [0.0, 0.0]);
     assert!(Slam::new(SlamConfig::default(), neg).is_err());
 }
+
+/// Only the beams that end on the east wall (x = 6 m): one straight wall in view.
+fn east_wall_scan(pose: PoseNed) -> Scan {
+    let mut s = scan_at(pose);
+    for b in &mut s.beams {
+        let on_wall = b.range_m.is_some_and(|r| {
+            let (x, _) = pose.body_to_ned(r * b.angle_body_rad.cos(), r * b.angle_body_rad.sin());
+            x > 5.95
+        });
+        if !on_wall {
+            b.range_m = None;
+        }
+    }
+    s
+}
+
+#[test]
+fn along_a_lone_wall_the_match_keeps_the_prediction() {
+    let truth = PoseNed::new(4.5, 2.5, 0.1);
+    let mut slam = room_slam(truth);
+    assert_eq!(
+        slam.update(&east_wall_scan(truth), None).status,
+        Status::Initialised
+    );
+    // The hint is 3 cm off across the wall (x) and 10 cm along it (y), 2° off in heading.
+    let hint = PoseNed::new(truth.x_m - 0.03, truth.y_m + 0.1, truth.psi_rad + 0.035);
+    let out = slam.update(&east_wall_scan(truth), Some(hint));
+    assert_eq!(out.status, Status::Tracked, "{out:?}");
+    // Across the wall and in heading the scan wins: within 3.5 cm and 0.5° of the truth (a
+    // one-revolution map at 5 cm cells, as above), nearer it than the hint in heading…
+    assert!((out.pose.x_m - truth.x_m).abs() < 0.035, "{out:?}");
+    let dpsi = wrap_pi(out.pose.psi_rad - truth.psi_rad).abs();
+    assert!(dpsi < 0.5f64.to_radians(), "{out:?}");
+    // … along it the pose stays at the prediction (to 5 mm, of the 10 cm the hint is off: the
+    // free direction found from the normals is not exactly the wall's), the scan says nothing.
+    assert!((out.pose.y_m - hint.y_m).abs() < 0.005, "{out:?}");
+}

@@ -217,7 +217,11 @@ pub fn run(s: &Scenario, progress: &mut dyn FnMut(&Progress<'_>)) -> Result<RunO
         let r = sensors.poll(boat.world(), pose, now);
         let measured = match &mut slam {
             None => r.pose,
-            Some(src) => r.scan.as_ref().and_then(|scan| src.revolution(scan, pose)),
+            Some(src) => r.scan.as_ref().and_then(|scan| {
+                let tau = vessel.layout.force_of(&boat.applied_thrust());
+                let hint = slam_source::observer_hint(pilot.observer(), scan.stamp, tau);
+                src.revolution(scan, pose, hint)
+            }),
         };
         if let Some(p) = measured {
             watch.fed(p.stamp, now);

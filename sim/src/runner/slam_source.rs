@@ -1,5 +1,6 @@
 //! The SLAM pose source of a run (`pose = "slam"`): each lidar revolution goes to
-//! [`autopilot::slam::Slam`]; a trusted outcome ([`Status::is_ok`]) becomes the autopilot's pose
+//! [`autopilot::slam::Slam`] with the observer's predicted pose at the scan as the odometry hint
+//! ([`observer_hint`]; along directions the scan does not constrain, SLAM keeps it); a trusted outcome ([`Status::is_ok`]) becomes the autopilot's pose
 //! measurement, an untrusted one gives none (the runner's pose watchdog then stops the boat after
 //! `PilotVehicle::POSE_TIMEOUT_S`). Every revolution's SLAM pose is compared with the true
 //! pose at the scan for the report's `"slam"` section ([`SlamSummary`]).
@@ -92,7 +93,23 @@ impl SlamSource {
             cpu_us: Vec::new(),
         })
     }
+}
 
+/// The observer's predicted pose at `stamp` with `tau` (body frame) applied since its filter
+/// time: the motion model's odometry for SLAM. `None` before the observer's first
+/// measurement. The observer is not changed (a copy is advanced).
+#[must_use]
+pub fn observer_hint(
+    observer: &autopilot::observer::Observer,
+    stamp: Instant,
+    tau: autopilot::frames::ForceBody,
+) -> Option<PoseNed> {
+    let mut o = observer.clone();
+    o.predict(stamp, tau).ok()?;
+    o.estimate().map(|e| e.pose)
+}
+
+impl SlamSource {
     /// The SLAM state (its map levels, pose and counters).
     #[must_use]
     pub fn slam(&self) -> &Slam {
@@ -100,10 +117,18 @@ impl SlamSource {
     }
 
     /// One revolution taken at the true pose `truth`: the pose measurement for the autopilot,
-    /// `None` when SLAM does not trust the revolution.
-    pub fn revolution(&mut self, scan: &Scan, truth: PoseNed) -> Option<PoseMeasurement> {
+    /// `None` when SLAM does not trust the revolution. `hint`: the autopilot's predicted pose
+    /// at the scan's stamp ([`observer_hint`]), the match's start and, along directions the
+    /// scan does not constrain (one straight quay in range), its result; without it SLAM
+    /// repeats its last motion.
+    pub fn revolution(
+        &mut self,
+        scan: &Scan,
+        truth: PoseNed,
+        hint: Option<PoseNed>,
+    ) -> Option<PoseMeasurement> {
         let t0 = std::time::Instant::now();
-        let out = self.slam.update(scan, None);
+        let out = self.slam.update(scan, hint);
         self.cpu_us.push(t0.elapsed().as_secs_f64() * 1e6);
         let t = scan.stamp;
         let e_m = out.pose.distance_m(truth);
@@ -235,7 +260,9 @@ mod tests {
         let dt = std::time::Duration::from_secs_f64(cfg.period_s());
         for _ in 0..20 {
             let scan = crate::lidar::scan(&world, start, &cfg, t, &mut rng);
-            let m = src.revolution(&scan, start).expect("a trusted revolution");
+            let m = src
+                .revolution(&scan, start, None)
+                .expect("a trusted revolution");
             assert_eq!(m.stamp, t);
             t = t + dt;
         }
@@ -250,7 +277,7 @@ mod tests {
         let mut given = 0;
         for _ in 0..8 {
             blind.stamp = t;
-            given += usize::from(src.revolution(&blind, start).is_some());
+            given += usize::from(src.revolution(&blind, start, None).is_some());
             t = t + dt;
         }
         assert_eq!(given, 0, "an untrusted revolution is no pose");
