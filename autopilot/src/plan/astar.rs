@@ -82,6 +82,35 @@ pub struct SearchStats {
     pub expanded: usize,
 }
 
+/// Offers cost `g_nb` for padded cell `nb` from the visit in slot `parent`: a first visit is
+/// recorded, a known open one improved; returns its slot, or `None` when the cost is no better
+/// (closed cells hold −∞ and never improve). Shared by the search loops (plain, lazy, jump point).
+#[inline(always)]
+pub(super) fn relax(
+    visits: &mut Vec<Visit>,
+    slot: &mut [u32],
+    nb: usize,
+    g_nb: f64,
+    parent: usize,
+) -> Option<usize> {
+    let s = slot[nb] as usize;
+    if let Some(v) = visits.get_mut(s).filter(|v| v.cell as usize == nb) {
+        if g_nb >= v.g {
+            return None;
+        }
+        v.g = g_nb;
+        v.parent = parent as u32;
+        return Some(s);
+    }
+    slot[nb] = visits.len() as u32;
+    visits.push(Visit {
+        g: g_nb,
+        cell: nb as u32,
+        parent: parent as u32,
+    });
+    Some(visits.len() - 1)
+}
+
 /// One visited cell of the current query (dense, in visit order).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Visit {
@@ -346,24 +375,8 @@ impl GridAstar {
                 }
                 let g_nb = g + step * (half_w + 0.5 * w_nb);
                 let nb = ((nr + 1) * stride + nc + 1) as usize;
-                let s = slot[nb] as usize;
-                let known = visits.get(s).is_some_and(|v| v.cell as usize == nb);
-                let target = if known {
-                    // Closed (−∞) never improves.
-                    if g_nb >= visits[s].g {
-                        continue;
-                    }
-                    visits[s].g = g_nb;
-                    visits[s].parent = cur_slot as u32;
-                    s
-                } else {
-                    slot[nb] = visits.len() as u32;
-                    visits.push(Visit {
-                        g: g_nb,
-                        cell: nb as u32,
-                        parent: cur_slot as u32,
-                    });
-                    visits.len() - 1
+                let Some(target) = relax(visits, slot, nb, g_nb, cur_slot) else {
+                    continue;
                 };
                 let f = g_nb + Self::octile(nr, nc, gr, gc) * h_scale;
                 heap.push(heap::key(f, g_nb, target as u32));
@@ -485,25 +498,9 @@ impl GridAstar {
                 } else {
                     g + steps[k] * (half_w + 0.5 * w[nb])
                 };
-                let s = slot[nb] as usize;
-                let known = visits.get(s).is_some_and(|v| v.cell as usize == nb);
-                if known {
-                    // Closed (−∞) never improves.
-                    if g_nb >= visits[s].g {
-                        continue;
-                    }
-                    visits[s].g = g_nb;
-                    visits[s].parent = cur_slot as u32;
-                } else {
-                    let s_new = visits.len();
-                    visits.push(Visit {
-                        g: g_nb,
-                        cell: nb as u32,
-                        parent: cur_slot as u32,
-                    });
-                    slot[nb] = s_new as u32;
-                }
-                let target = if known { s } else { visits.len() - 1 };
+                let Some(target) = relax(visits, slot, nb, g_nb, cur_slot) else {
+                    continue;
+                };
                 let (dr, dc) = deltas[k];
                 let f = g_nb + Self::octile(r + dr, c + dc, gr, gc) * h_scale;
                 heap.push(heap::key(f, g_nb, target as u32));

@@ -10,7 +10,7 @@
 //! the uniform weight, so the search returns the same optimal cost as the plain A* (checked on
 //! every Moving AI map, `plan::scen`); the path is filled in cell by cell between jump points.
 
-use super::astar::{GridAstar, SQRT_2};
+use super::astar::{relax, GridAstar, SQRT_2};
 use super::heap;
 
 /// Direction of a move as (d_row, d_col), each −1, 0 or 1.
@@ -185,23 +185,8 @@ impl GridAstar {
                 };
                 let Some((nb, steps)) = found else { continue };
                 let g_nb = g + steps * w_uniform;
-                let s = slot[nb] as usize;
-                let known = visits.get(s).is_some_and(|v| v.cell as usize == nb);
-                let target = if known {
-                    if g_nb >= visits[s].g {
-                        continue;
-                    }
-                    visits[s].g = g_nb;
-                    visits[s].parent = cur_slot as u32;
-                    s
-                } else {
-                    slot[nb] = visits.len() as u32;
-                    visits.push(super::astar::Visit {
-                        g: g_nb,
-                        cell: nb as u32,
-                        parent: cur_slot as u32,
-                    });
-                    visits.len() - 1
+                let Some(target) = relax(visits, slot, nb, g_nb, cur_slot) else {
+                    continue;
                 };
                 heap.push(heap::key(g_nb + octile(nb), g_nb, target as u32));
             }
