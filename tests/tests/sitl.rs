@@ -169,14 +169,15 @@ fn auto_mission_ending_in_a_dock_waypoint_docks() {
 
 #[test]
 fn sagging_battery_returns_home_then_holds() {
-    // 10.8 V sagging 2.4 V/min in the simulated pack: below BATT_LOW_VOLT (10.5 V) after
-    // 7.5 s, below BATT_CRT_VOLT (9.9 V) after 22.5 s; each trips after 5 s below (defaults:
-    // low → Return, critical → Hold).
+    // 10.8 V sagging 1.2 V/min in the simulated pack: below BATT_LOW_VOLT (10.5 V) after
+    // 15 s, below BATT_CRT_VOLT (9.9 V) after 45 s; each trips after 5 s below (defaults:
+    // low → Return, critical → Hold). The 30 s between the trips leave Return time to stop,
+    // turn in place towards home (`pilot::turn_first`, up to 12 s) and head back.
     let home = (10.0, 10.0);
     let start = autopilot::frames::PoseNed::new(home.0, home.1, 0.0);
     let electrics = Electrics {
         battery_v: 10.8,
-        battery_drain_v_per_s: 0.04,
+        battery_drain_v_per_s: 0.02,
         ..Electrics::default()
     };
     let mut rig = Rig::start_with("sitl-battery", "open", start, electrics);
