@@ -20,6 +20,7 @@ pub mod observer;
 pub mod onboard;
 pub mod pilot;
 pub mod plan;
+pub mod pose_source;
 pub mod sensors;
 pub mod slam;
 pub mod time;

@@ -1,6 +1,6 @@
 //! The SLAM pose source of a run (`pose = "slam"`): each lidar revolution goes to
 //! [`autopilot::slam::Slam`] with the observer's predicted pose at the scan as the odometry hint
-//! ([`observer_hint`]; along directions the scan does not constrain, SLAM keeps it); a trusted outcome ([`Status::is_ok`]) becomes the autopilot's pose
+//! ([`observer_hint`]; along directions the scan does not constrain, SLAM keeps it); a trusted outcome ([`autopilot::slam::Status::is_ok`]) becomes the autopilot's pose
 //! measurement, an untrusted one gives none (the runner's pose watchdog then stops the boat after
 //! `PilotVehicle::POSE_TIMEOUT_S`). Every revolution's SLAM pose is compared with the true
 //! pose at the scan for the report's `"slam"` section ([`SlamSummary`]).
@@ -8,26 +8,19 @@
 //! The SLAM frame is placed at the true start pose (thesis 3.1.1: SLAM initialises the
 //! Basin-relative frame where it starts; the scenario's start is that frame's placement in the
 //! world), so mission coordinates need no transformation and the errors need no alignment.
-//! The SLAM map covers the world's extent plus [`MAP_MARGIN_M`] at [`SLAM_RESOLUTION_M`].
+//! The SLAM map covers the world's extent plus [`MAP_MARGIN_M`] at [`SLAM_RESOLUTION_M`]; the
+//! set-up and the hint are the daemon's too (`autopilot::pose_source`).
 
 use crate::report::{CycleCpu, SlamSummary};
 use autopilot::frames::{wrap_pi, PoseNed};
 use autopilot::pilot::PoseMeasurement;
+use autopilot::pose_source::status_name;
+pub use autopilot::pose_source::{map_geometry, observer_hint, MAP_MARGIN_M, SLAM_RESOLUTION_M};
 use autopilot::sensors::Scan;
-use autopilot::slam::{Slam, SlamConfig, SlamError, Status};
+use autopilot::slam::{Slam, SlamConfig, SlamError};
 use autopilot::time::Instant;
 use autopilot::world::GridGeometry;
 use std::collections::BTreeMap;
-
-/// Cell size of the SLAM map's finest level [m]. Not 5 cm: the simulated worlds' walls lie on a
-/// 5 cm (basin) or 10 cm lattice, and a SLAM grid on the same lattice reads every wall face half
-/// a cell off the same way (with an ideal lidar, SLAM along a basin exploration settles 25 mm off
-/// in x and y); 4 cm cells meet that lattice only every 20 cm, as a real basin's walls meet no
-/// lattice at all. Basin exploration, ATE RMSE: 18-57 mm at 5 cm (seeds 1-5), 22-30 mm at 4 cm
-/// (seeds 1-10).
-pub const SLAM_RESOLUTION_M: f64 = 0.04;
-/// The SLAM map reaches this far beyond the world's extent on every side [m].
-pub const MAP_MARGIN_M: f64 = 1.0;
 
 /// SLAM with the error bookkeeping of one run.
 #[derive(Debug, Clone)]
@@ -43,28 +36,6 @@ pub struct SlamSource {
     longest_untrusted_s: f64,
     diverged_reason: Option<String>,
     cpu_us: Vec<f64>,
-}
-
-/// The SLAM map geometry for a world: its extent grown by [`MAP_MARGIN_M`], with cells of
-/// `resolution_m` (finest level).
-#[must_use]
-pub fn map_geometry(world: &GridGeometry, resolution_m: f64) -> GridGeometry {
-    let [x0, x1, y0, y1] = world.extent_ned();
-    let cells = |a: f64, b: f64| {
-        let n = ((b - a + 2.0 * MAP_MARGIN_M) / resolution_m).ceil();
-        // Non-finite or absurd sizes give an empty geometry, which Slam::new refuses.
-        if n.is_finite() && n > 0.0 && n < 1e9 {
-            n as usize
-        } else {
-            0
-        }
-    };
-    GridGeometry::new(
-        cells(x0, x1),
-        cells(y0, y1),
-        resolution_m,
-        [x0 - MAP_MARGIN_M, y0 - MAP_MARGIN_M],
-    )
 }
 
 impl SlamSource {
@@ -93,20 +64,6 @@ impl SlamSource {
             cpu_us: Vec::new(),
         })
     }
-}
-
-/// The observer's predicted pose at `stamp` with `tau` (body frame) applied since its filter
-/// time: the motion model's odometry for SLAM. `None` before the observer's first
-/// measurement. The observer is not changed (a copy is advanced).
-#[must_use]
-pub fn observer_hint(
-    observer: &autopilot::observer::Observer,
-    stamp: Instant,
-    tau: autopilot::frames::ForceBody,
-) -> Option<PoseNed> {
-    let mut o = observer.clone();
-    o.predict(stamp, tau).ok()?;
-    o.estimate().map(|e| e.pose)
 }
 
 impl SlamSource {
@@ -212,36 +169,11 @@ impl SlamSource {
     }
 }
 
-/// The snake-case name of a status, as in the report.
-fn status_name(s: Status) -> &'static str {
-    match s {
-        Status::Initialised => "initialised",
-        Status::Tracked => "tracked",
-        Status::TooFewBeams => "too_few_beams",
-        Status::PoorMatch => "poor_match",
-        Status::Jump => "jump",
-        Status::Degenerate => "degenerate",
-        _ => "other",
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::World;
     use rand::SeedableRng;
-
-    #[test]
-    fn map_covers_the_world_with_its_margin() {
-        let w = GridGeometry::new(264, 133, 0.05, [-0.1, -0.1]);
-        let g = map_geometry(&w, SLAM_RESOLUTION_M);
-        let [a0, a1, b0, b1] = w.extent_ned();
-        let [c0, c1, d0, d1] = g.extent_ned();
-        // The margin on each side, to within one SLAM cell (rounding up) [m].
-        assert!((a0 - c0 - MAP_MARGIN_M).abs() < 1e-9 && (b0 - d0 - MAP_MARGIN_M).abs() < 1e-9);
-        assert!(c1 - a1 >= MAP_MARGIN_M - 1e-9 && c1 - a1 < MAP_MARGIN_M + SLAM_RESOLUTION_M);
-        assert!(d1 - b1 >= MAP_MARGIN_M - 1e-9 && d1 - b1 < MAP_MARGIN_M + SLAM_RESOLUTION_M);
-    }
 
     #[test]
     fn a_standing_boat_is_tracked_and_blind_revolutions_diverge_after_the_timeout() {
