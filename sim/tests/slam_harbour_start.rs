@@ -1,37 +1,58 @@
 //! Issue 10, the harbour start: exploring the bundled harbour with `pose = "slam"` for 30 s.
-//! From the start (8, 10) m the only wall within the lidar's 6 m is the straight quay to the
-//! south, which fixes the position across it and the heading but leaves the position along it
-//! free. SLAM used to diverge here within seconds (0.25 m off at t ≈ 2-11 s): the occupancy
-//! map's Hessian reports information along the quay (its face is speckled by range noise), so
-//! the match wandered along it. Now the matcher takes the scan's unconstrained directions from
-//! the scan's own surface normals and keeps the prediction along them (`slam::degeneracy`),
-//! and the prediction is the observer's motion model (`runner::slam_source::observer_hint`).
-//! STILL A KNOWN FAILURE (ignored in CI; `cargo test -p sim --test slam_harbour_start --
-//! --ignored --nocapture`): seed 1 held for the whole 30 s (ATE RMSE 76 mm, max 0.159 m) on the
-//! pilot before the turn-first change (dc71301); with it, SLAM now diverges at t = 23.5 s
-//! (0.329 m off, ATE RMSE 45 mm until then): the position along the quay coasts on the motion
-//! model, which drifts. The issue's 3 cm is not met at this start; asserted ≤ 10 cm.
-
+//! From the start (8, 10) m the only wall within the lidar's 6 m is the straight breakwater
+//! face to the south (x = 4.8 m), which fixes the position across it and the heading but leaves
+//! the position along it free: there the matcher keeps the prediction, the observer's motion
+//! model (`slam::degeneracy`, `runner::slam_source::observer_hint`).
+//!
+//! It used to diverge at t = 23.5 s (0.33 m off along the breakwater): a moored boat at the
+//! west quay came into range, its few points made the scan's normals look like they constrain
+//! the position along the breakwater, and the match slid along the breakwater's speckled face
+//! by 0.29 m in one revolution. Now only points on surfaces the map already knows count for
+//! the degeneracy (`Slam::known_weights`): a surface just come into range has nothing to be
+//! matched against until it is in the map.
+//!
+//! What remains: the position across the breakwater is 2-4 cm off towards it (the wall's
+//! occupied band grows behind its face: noisy returns behind it are hit, never passed), so the
+//! ATE RMSE is about 3 cm, not below the issue's 3 cm with margin; asserted ≤ 4 cm.
 use sim::runner;
 use sim::scenario::Scenario;
 use std::path::Path;
 
 #[test]
-#[ignore = "known failure: SLAM coasts along the lone harbour quay and drifts 0.33 m by t = 23.5 s"]
 fn slam_holds_the_harbour_start() {
-    let s = Scenario::parse(
-        "map = \"harbour\"\nexplore_first = true\ntime_limit_s = 30\npose = \"slam\"\nseed = 1\n",
-        Path::new("."),
-    )
-    .unwrap();
-    let r = runner::run(&s, &mut |_| {}).unwrap().report;
-    let sl = r.slam.as_ref().expect("a SLAM run reports \"slam\"");
-    eprintln!(
-        "ATE RMSE {:.3} m (max {:.3} m), diverged: {:?}, untrusted {:?}",
-        sl.ate_rmse_m, sl.max_position_error_m, sl.diverged_reason, sl.untrusted
-    );
-    assert!(!sl.diverged, "{:?}", sl.diverged_reason);
-    // Along the quay the pose coasts on the motion model: ATE RMSE ≤ 10 cm (76 mm measured;
-    // the issue's 3 cm is not met at this start).
-    assert!(sl.ate_rmse_m <= 0.10, "ATE RMSE {} m", sl.ate_rmse_m);
+    for seed in [1, 2, 3] {
+        let s = Scenario::parse(
+            &format!(
+                "map = \"harbour\"\nexplore_first = true\ntime_limit_s = 30\npose = \"slam\"\nseed = {seed}\n"
+            ),
+            Path::new("."),
+        )
+        .unwrap();
+        let r = runner::run(&s, &mut |_| {}).unwrap().report;
+        let sl = r.slam.as_ref().expect("a SLAM run reports \"slam\"");
+        eprintln!(
+            "seed {seed}: path {:.1} m, ATE RMSE {:.1} mm (max {:.1} mm), heading RMSE {:.3}° (max {:.3}°), diverged: {:?}, untrusted {:?}",
+            r.path_length_m,
+            1000.0 * sl.ate_rmse_m,
+            1000.0 * sl.max_position_error_m,
+            sl.heading_rmse_deg,
+            sl.max_heading_error_deg,
+            sl.diverged_reason,
+            sl.untrusted
+        );
+        // It moved off the start along the breakwater (at least 2 m).
+        assert!(r.path_length_m > 2.0, "seed {seed}: {} m", r.path_length_m);
+        assert!(!sl.diverged, "seed {seed}: {:?}", sl.diverged_reason);
+        // ATE RMSE ≤ 4 cm (the issue's 3 cm is not met here with margin), heading RMSE ≤ 1°.
+        assert!(
+            sl.ate_rmse_m <= 0.04,
+            "seed {seed}: ATE RMSE {} m",
+            sl.ate_rmse_m
+        );
+        assert!(
+            sl.heading_rmse_deg <= 1.0,
+            "seed {seed}: heading RMSE {}°",
+            sl.heading_rmse_deg
+        );
+    }
 }

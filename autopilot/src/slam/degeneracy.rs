@@ -17,10 +17,28 @@ pub(crate) const WEAK_SHARE: f64 = 0.02;
 /// Unit directions in [x, y, ψ] (ψ scaled by 1 m, world frame at heading `psi_rad`) that the
 /// body-frame points (in scan order) do not constrain; empty when every direction is
 /// constrained or there are no usable normals.
-pub(crate) fn weak_directions(points_body: &[[f64; 2]], psi_rad: f64) -> Vec<Vector3<f64>> {
+///
+/// `weights` (one per point, 0-1; missing entries count 1) say how much each point can
+/// constrain (a normal counts with the least weight of the point and its chord's ends): a point that falls where the map knows no surface (a wall just come into range)
+/// has nothing to be matched against, so its normal gives no information yet
+/// (see `Slam::known_weights`).
+pub(crate) fn weak_directions(
+    points_body: &[[f64; 2]],
+    weights: &[f64],
+    psi_rad: f64,
+) -> Vec<Vector3<f64>> {
     let mut h = Matrix3::zeros();
-    let mut used = 0usize;
+    let mut used = 0.0;
     for i in SPAN..points_body.len().saturating_sub(SPAN) {
+        // The normal comes from the chord between the neighbours: all three must be known.
+        let w = [i - SPAN, i, i + SPAN]
+            .iter()
+            .map(|&k| weights.get(k).copied().unwrap_or(1.0))
+            .fold(1.0, f64::min);
+        if w.is_nan() || w <= 0.0 {
+            continue;
+        }
+        let w = w.min(1.0);
         let ([ax, ay], [bx, by]) = (points_body[i - SPAN], points_body[i + SPAN]);
         let (tx, ty) = (bx - ax, by - ay);
         let chord = tx.hypot(ty);
@@ -30,13 +48,13 @@ pub(crate) fn weak_directions(points_body: &[[f64; 2]], psi_rad: f64) -> Vec<Vec
         let (nx, ny) = (-ty / chord, tx / chord);
         let [px, py] = points_body[i];
         let j = Vector3::new(nx, ny, px * ny - py * nx);
-        h += j * j.transpose();
-        used += 1;
+        h += j * j.transpose() * w;
+        used += w;
     }
-    if used < 3 {
+    if used < 3.0 {
         return Vec::new();
     }
-    let eig = (h / used as f64).symmetric_eigen();
+    let eig = (h / used).symmetric_eigen();
     let (s, c) = psi_rad.sin_cos();
     (0..3)
         .filter(|&k| eig.eigenvalues[k] < WEAK_SHARE)
@@ -66,7 +84,7 @@ mod tests {
     #[test]
     fn a_straight_wall_leaves_the_translation_along_it_free() {
         for psi in [0.0, 0.7, -2.0] {
-            let weak = weak_directions(&wall(), psi);
+            let weak = weak_directions(&wall(), &[], psi);
             assert_eq!(weak.len(), 1, "psi {psi}: {weak:?}");
             // Along the wall: body y, i.e. world (−sin ψ, cos ψ), no rotation (to 0.05 of the
             // unit vector, sign free).
@@ -82,15 +100,15 @@ mod tests {
         let mut pts = wall();
         // A second wall across the first, at y = 4 m, from x = 3 m back to 0.5 m.
         pts.extend((0..=50).map(|k| [3.0 - 0.05 * f64::from(k), 4.0]));
-        assert!(weak_directions(&pts, 0.3).is_empty());
+        assert!(weak_directions(&pts, &[], 0.3).is_empty());
     }
 
     #[test]
     fn too_few_or_scattered_points_give_no_directions() {
-        assert!(weak_directions(&[], 0.0).is_empty());
-        assert!(weak_directions(&[[1.0, 0.0], [0.0, 1.0]], 0.0).is_empty());
+        assert!(weak_directions(&[], &[], 0.0).is_empty());
+        assert!(weak_directions(&[[1.0, 0.0], [0.0, 1.0]], &[], 0.0).is_empty());
         // Points 1 m apart are not one surface: no normals.
         let far: Vec<[f64; 2]> = (0..20).map(|k| [f64::from(k), 0.0]).collect();
-        assert!(weak_directions(&far, 0.0).is_empty());
+        assert!(weak_directions(&far, &[], 0.0).is_empty());
     }
 }

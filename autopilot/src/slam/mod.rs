@@ -6,7 +6,9 @@
 //! resolution of the previous) by Gauss–Newton on Σ(1 − M(Sᵢ(ξ)))² ([`matcher`]); along
 //! directions the scan's surfaces do not constrain (one straight wall in range: the position
 //! along it), found from the scan's own normals ([`degeneracy`]), the step is zero, so the pose
-//! stays at the prediction (the odometry hint, else the last motion repeated). The map is
+//! stays at the prediction (the odometry hint, else the last motion repeated); only the points
+//! that fall on surfaces the map already knows count there (a wall just come into range has
+//! nothing to be matched against yet). The map is
 //! updated only after the pose moved [`SlamConfig::map_update_distance_m`] or turned
 //! [`SlamConfig::map_update_angle_rad`]. Every revolution returns an [`Outcome`] with a
 //! covariance from the Hessian and a [`Status`]: a poor match score or a jump beyond a bound
@@ -344,7 +346,8 @@ impl Slam {
                 map_updated: true,
             };
         }
-        let weak = degeneracy::weak_directions(&points, prediction.psi_rad);
+        let known = self.known_weights(&points, prediction);
+        let weak = degeneracy::weak_directions(&points, &known, prediction.psi_rad);
         let Some((estimate, n)) = self.gauss_newton(&points, prediction, &weak) else {
             return self.fail(prediction, Status::Degenerate, 0.0);
         };
@@ -386,9 +389,28 @@ impl Slam {
     /// are singular. For benchmarks and diagnostics beside [`correlative_match`].
     #[must_use]
     pub fn match_points(&self, points_body: &[[f64; 2]], start: PoseNed) -> Option<(PoseNed, f64)> {
-        let weak = degeneracy::weak_directions(points_body, start.psi_rad);
+        let known = self.known_weights(points_body, start);
+        let weak = degeneracy::weak_directions(points_body, &known, start.psi_rad);
         self.gauss_newton(points_body, start, &weak)
             .map(|(p, n)| (p, score(&n, points_body.len())))
+    }
+
+    /// How far the map knows a surface where each body point falls from `pose`: 2M − 1
+    /// clamped to 0-1 on the second level (cells twice the finest, so a prediction a few
+    /// centimetres off still finds the wall it saw), 0 where the map is unknown or free. Only
+    /// such points constrain the match ([`degeneracy`]): a wall just come into range is not
+    /// in the map yet, and its normals say nothing about where the pose is in it.
+    fn known_weights(&self, points_body: &[[f64; 2]], pose: PoseNed) -> Vec<f64> {
+        let grid = &self.levels[1.min(self.levels.len() - 1)];
+        points_body
+            .iter()
+            .map(|&[bx, by]| {
+                let (x, y) = pose.body_to_ned(bx, by);
+                grid.interpolate(x, y)
+                    .filter(|(m, _)| m.is_finite())
+                    .map_or(0.0, |(m, _)| (2.0 * m - 1.0).clamp(0.0, 1.0))
+            })
+            .collect()
     }
 
     fn gauss_newton(

@@ -295,3 +295,28 @@ fn along_a_lone_wall_the_match_keeps_the_prediction() {
     // free direction found from the normals is not exactly the wall's), the scan says nothing.
     assert!((out.pose.y_m - hint.y_m).abs() < 0.005, "{out:?}");
 }
+
+#[test]
+fn surfaces_the_map_does_not_know_yet_leave_the_lone_wall_degenerate() {
+    let truth = PoseNed::new(4.5, 2.5, 0.1);
+    let mut slam = room_slam(truth);
+    // The map knows only the east wall (x = 6 m).
+    assert_eq!(
+        slam.update(&east_wall_scan(truth), None).status,
+        Status::Initialised
+    );
+    // The full scan also sees the room's other walls, the pier and the box: by geometry alone
+    // nothing is free…
+    let full = valid_points(&scan_at(truth));
+    assert!(degeneracy::weak_directions(&full, &[], truth.psi_rad).is_empty());
+    // … but those surfaces are not in the map, so against it only the east wall constrains:
+    // one free direction, along the wall (world y, to 0.05 of the unit vector, sign free).
+    let known = slam.known_weights(&full, truth);
+    let weak = degeneracy::weak_directions(&full, &known, truth.psi_rad);
+    assert_eq!(weak.len(), 1, "{weak:?}");
+    assert!(weak[0][1].abs() > 0.95, "{weak:?}");
+    // Once the map knows them too, nothing is free.
+    slam.integrate(truth, &full);
+    let known = slam.known_weights(&full, truth);
+    assert!(degeneracy::weak_directions(&full, &known, truth.psi_rad).is_empty());
+}
