@@ -1,7 +1,7 @@
 //! The layered occupancy map of thesis sec. 5.3.6: lidar/SLAM layer (log-odds), proximity layer
 //! (sec. 5.3.2) and path layer, with per-tile revisions.
 
-use super::raycast::traverse;
+use super::raycast::{traverse, Dda};
 use super::GridGeometry;
 use crate::frames::PoseNed;
 use crate::sensors::Scan;
@@ -329,7 +329,6 @@ impl OccupancyMap {
         let rev_before = self.revision;
         self.revision += 1;
         let (hit, miss) = (self.params.log_odds_hit, self.params.log_odds_miss);
-        let (lo, hi) = (self.params.log_odds_min, self.params.log_odds_max);
         let max_m = scan.range_max_m;
         let n = scan.beams.len();
         let near_hit = |i: usize| {
@@ -337,6 +336,20 @@ impl OccupancyMap {
                 .get(i % n.max(1))
                 .and_then(|b| b.range_m)
                 .is_some_and(|r| r.is_finite() && r >= scan.range_min_m && r < 0.9 * max_m)
+        };
+        let mut walk = BeamWalk {
+            log_odds: &mut self.log_odds,
+            tile_rev: &mut self.tile_rev,
+            rows,
+            cols,
+            tile_cells: self.params.tile_cells,
+            tiles_c: self.tiles_c,
+            rev: self.revision,
+            lo: self.params.log_odds_min,
+            hi: self.params.log_odds_max,
+            occ: self.params.occupied_above,
+            free: self.params.free_below,
+            miss,
         };
         for (i, beam) in scan.beams.iter().enumerate() {
             if beam.range_m.is_none() && n >= 3 && near_hit(i + n - 1) && near_hit(i + 1) {
@@ -360,33 +373,83 @@ impl OccupancyMap {
             let (s, c) = (pose.psi_rad + beam.angle_body_rad).sin_cos();
             // NED: north = cos, east = sin; grid row grows southwards.
             let end = (start.0 - c * range_m / res, start.1 + s * range_m / res);
-            let mut changed = 0usize;
-            let log_odds = &mut self.log_odds;
-            let tile_rev = &mut self.tile_rev;
-            let (ts, tiles_c, rev) = (self.params.tile_cells, self.tiles_c, self.revision);
-            let (occ, free) = (self.params.occupied_above, self.params.free_below);
-            let class = |l: f32| u8::from(l > occ) + 2 * u8::from(l < free);
-            traverse(rows, cols, start, end, |r, col, last| {
-                let idx = r * cols + col;
-                let Some(l) = log_odds.get_mut(idx) else {
-                    return false;
-                };
-                let before = class(*l);
-                let delta = if last && hits { hit } else { miss };
-                *l = (*l + delta).clamp(lo, hi);
-                if class(*l) != before {
-                    changed += 1;
-                    if let Some(t) = tile_rev.get_mut((r / ts) * tiles_c + col / ts) {
-                        *t = rev;
-                    }
-                }
-                true
-            });
-            out.cells_changed += changed;
+            let last = if hits { hit } else { miss };
+            out.cells_changed += match Dda::new(start, end) {
+                Some(dda) if dda.inside(rows, cols) => beam_inside(&mut walk, dda, last),
+                Some(_) => beam_general(&mut walk, start, end, last),
+                None => 0,
+            };
         }
         if out.cells_changed == 0 {
             self.revision = rev_before;
         }
         out
     }
+}
+
+/// What a beam update writes to, and the constants of one scan.
+struct BeamWalk<'a> {
+    log_odds: &'a mut [f32],
+    tile_rev: &'a mut [u64],
+    rows: usize,
+    cols: usize,
+    tile_cells: usize,
+    tiles_c: usize,
+    rev: u64,
+    lo: f32,
+    hi: f32,
+    occ: f32,
+    free: f32,
+    miss: f32,
+}
+
+impl BeamWalk<'_> {
+    /// Adds `delta` to the log-odds of cell (`r`, `c`) (in the grid), clamped; returns 1 and
+    /// stamps the cell's tile when the cell's state changed, else 0.
+    #[inline(always)]
+    fn apply(&mut self, r: usize, c: usize, delta: f32) -> usize {
+        let Some(l) = self.log_odds.get_mut(r * self.cols + c) else {
+            return 0;
+        };
+        let before = *l;
+        let after = (before + delta).clamp(self.lo, self.hi);
+        *l = after;
+        let (occ, free) = (self.occ, self.free);
+        let class = |l: f32| u8::from(l > occ) | (u8::from(l < free) << 1);
+        if class(before) == class(after) {
+            return 0;
+        }
+        let t = (r / self.tile_cells) * self.tiles_c + c / self.tile_cells;
+        if let Some(t) = self.tile_rev.get_mut(t) {
+            *t = self.rev;
+        }
+        1
+    }
+}
+
+/// One beam from a start cell inside the grid: `miss` on every cell before the end cell,
+/// `last` on the end cell, stopping where the walk leaves the grid (it cannot come back).
+/// The cells of [`traverse`] in one tight loop; returns the cells whose state changed.
+fn beam_inside(w: &mut BeamWalk<'_>, mut dda: Dda, last: f32) -> usize {
+    let (rows, cols, miss) = (w.rows, w.cols, w.miss);
+    let mut changed = 0;
+    for _ in 0..dda.steps {
+        changed += w.apply(dda.r as usize, dda.c as usize, miss);
+        dda.advance();
+        if !dda.inside(rows, cols) {
+            return changed;
+        }
+    }
+    changed + w.apply(dda.r as usize, dda.c as usize, last)
+}
+
+/// One beam from anywhere (the start outside the grid): the general walk.
+fn beam_general(w: &mut BeamWalk<'_>, start: (f64, f64), end: (f64, f64), last: f32) -> usize {
+    let (rows, cols, miss) = (w.rows, w.cols, w.miss);
+    let mut changed = 0;
+    traverse(rows, cols, start, end, |r, c, is_last| {
+        changed += w.apply(r, c, if is_last { last } else { miss });
+        true
+    });
+    changed
 }

@@ -402,3 +402,115 @@ fn incremental_rebuild_equals_a_fresh_cost_map() {
     ));
     assert_eq!(reused.class(idx_at(&m, 0.5, 0.5)), CellClass::Free);
 }
+
+/// The scan update as written before the bulk beam walk (a closure per cell over
+/// [`raycast::traverse`]): the oracle the fast walk must equal bit for bit.
+fn update_scan_reference(m: &mut OccupancyMap, pose: PoseNed, scan: &Scan) -> ScanOutcome {
+    let mut out = ScanOutcome::default();
+    let (rows, cols) = m.size();
+    let start = m.grid_coords(pose.x_m, pose.y_m);
+    let res = m.geometry.resolution_m;
+    let rev_before = m.revision;
+    m.revision += 1;
+    let (hit, miss) = (m.params.log_odds_hit, m.params.log_odds_miss);
+    let (lo, hi) = (m.params.log_odds_min, m.params.log_odds_max);
+    let max_m = scan.range_max_m;
+    let n = scan.beams.len();
+    let near_hit = |i: usize| {
+        scan.beams
+            .get(i % n.max(1))
+            .and_then(|b| b.range_m)
+            .is_some_and(|r| r.is_finite() && r >= scan.range_min_m && r < 0.9 * max_m)
+    };
+    for (i, beam) in scan.beams.iter().enumerate() {
+        if beam.range_m.is_none() && n >= 3 && near_hit(i + n - 1) && near_hit(i + 1) {
+            out.dropouts += 1;
+            continue;
+        }
+        let (range_m, hits) = match beam.range_m {
+            Some(r) if r.is_finite() && r >= scan.range_min_m && r < max_m => (r, true),
+            Some(r) if r.is_finite() && r >= max_m => (max_m, false),
+            None if max_m.is_finite() && max_m > 0.0 => (max_m, false),
+            _ => {
+                out.beams_dropped += 1;
+                continue;
+            }
+        };
+        if !beam.angle_body_rad.is_finite() {
+            out.beams_dropped += 1;
+            continue;
+        }
+        out.beams_used += 1;
+        let (s, c) = (pose.psi_rad + beam.angle_body_rad).sin_cos();
+        let end = (start.0 - c * range_m / res, start.1 + s * range_m / res);
+        let (ts, tiles_c, rev) = (m.params.tile_cells, m.tiles_c, m.revision);
+        let (occ, free) = (m.params.occupied_above, m.params.free_below);
+        let class = |l: f32| u8::from(l > occ) + 2 * u8::from(l < free);
+        let (log_odds, tile_rev) = (&mut m.log_odds, &mut m.tile_rev);
+        raycast::traverse(rows, cols, start, end, |r, col, last| {
+            let l = &mut log_odds[r * cols + col];
+            let before = class(*l);
+            *l = (*l + if last && hits { hit } else { miss }).clamp(lo, hi);
+            if class(*l) != before {
+                out.cells_changed += 1;
+                tile_rev[(r / ts) * tiles_c + col / ts] = rev;
+            }
+            true
+        });
+    }
+    if out.cells_changed == 0 {
+        m.revision = rev_before;
+    }
+    out
+}
+
+#[test]
+fn scan_update_equals_the_per_cell_reference() {
+    // Property: random revolutions from inside, on the edge of and outside the map (beams
+    // leaving it, entering it, missing it), with hits, no-returns, dropouts and junk ranges,
+    // leave the fast walk's map identical to the reference's: every log-odds bit, every tile
+    // revision, the outcome counts.
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let params = MapParams {
+        tile_cells: 7,
+        ..MapParams::default()
+    };
+    let mut fast = map_with(params);
+    let mut slow = map_with(params);
+    for round in 0..200 {
+        let pose = PoseNed::new(
+            rng.random_range(-1.0..5.0),
+            rng.random_range(-1.0..5.0),
+            rng.random_range(-4.0..4.0),
+        );
+        let beams = (0..rng.random_range(0..90))
+            .map(|k| Beam {
+                angle_body_rad: f64::from(k) * 0.07 + rng.random_range(-0.01..0.01),
+                range_m: match rng.random_range(0..10) {
+                    0 => None,
+                    1 => Some(f64::NAN),
+                    2 => Some(0.05),
+                    3 => Some(9.0),
+                    _ => Some(rng.random_range(0.15..2.0)),
+                },
+            })
+            .collect();
+        let s = scan(beams);
+        let a = fast.update_scan(pose, &s);
+        let b = update_scan_reference(&mut slow, pose, &s);
+        assert_eq!(a, b, "round {round}");
+        assert_eq!(fast.revision, slow.revision, "round {round}");
+        assert_eq!(fast.tile_rev, slow.tile_rev, "round {round}");
+        assert!(
+            fast.log_odds
+                .iter()
+                .zip(&slow.log_odds)
+                .all(|(x, y)| x.to_bits() == y.to_bits()),
+            "round {round}"
+        );
+    }
+    // The property had something to compare: cells of every state.
+    let states: std::collections::HashSet<_> = (0..N * N).map(|i| fast.lidar(i)).collect();
+    assert_eq!(states.len(), 3);
+}
