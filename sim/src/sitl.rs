@@ -1,8 +1,9 @@
 //! Real-time SITL with the firmware in the loop, as a library so the `sim serve` / `sim sitl`
 //! commands and the end-to-end tests run the same loop: the boat link (the firmware's serial
-//! port) on a pseudo-terminal or UDP, the emulated RPLidar on a pseudo-terminal, and the
-//! ground-truth pose as ODOMETRY over UDP to the daemon (what a lab's motion capture would
-//! send), all paced by the wall clock.
+//! port) on a pseudo-terminal or UDP, the emulated RPLidar on a pseudo-terminal, and, only when
+//! asked ([`SitlConfig::pose_to`]), the ground-truth pose as ODOMETRY over UDP to the daemon
+//! (what a lab's motion capture would send; without it the daemon localises with SLAM), all
+//! paced by the wall clock. A test can blind the lidar ([`SitlConfig::lidar_blind`]).
 
 use crate::boatlink::{Electrics, FirmwareInLoop, PtyPort};
 use crate::lidar::{self, LidarConfig};
@@ -45,7 +46,8 @@ pub struct SitlConfig {
     pub boat_port: BoatPortSpec,
     /// The emulated RPLidar's pty path.
     pub lidar_pty: PathBuf,
-    /// Send ground-truth ODOMETRY to this address (the daemon's `--gcs udpin:` endpoint).
+    /// Send ground-truth ODOMETRY to this address (the daemon's `--gcs udpin:` endpoint);
+    /// `None`: no ground truth leaves the simulator (the daemon's pose source is SLAM).
     pub pose_to: Option<SocketAddr>,
     /// ODOMETRY rate [Hz].
     pub pose_rate_hz: f64,
@@ -56,6 +58,9 @@ pub struct SitlConfig {
     pub speedup: f64,
     /// The battery (start voltage, sag).
     pub electrics: Electrics,
+    /// While set, every lidar beam comes back without a return (a blinded or failed lidar:
+    /// the revolutions keep coming, empty). Testing the SLAM failsafe.
+    pub lidar_blind: Option<std::sync::Arc<AtomicBool>>,
 }
 
 /// Why SITL could not start or stopped.
@@ -252,7 +257,18 @@ impl Sitl {
             let now = self.fil.time();
             emulator.receive(&buf[..n], now);
             let (world, pose) = (self.fil.boat().world(), self.fil.boat().pose());
-            let mut source = |t: Instant| lidar::scan(world, pose, &lidar_cfg, t, &mut rng);
+            let blind = self
+                .cfg
+                .lidar_blind
+                .as_ref()
+                .is_some_and(|b| b.load(Ordering::Relaxed));
+            let mut source = |t: Instant| {
+                let mut scan = lidar::scan(world, pose, &lidar_cfg, t, &mut rng);
+                if blind {
+                    scan.beams.iter_mut().for_each(|b| b.range_m = None);
+                }
+                scan
+            };
             emulator.poll(now, &mut source);
             out.clear();
             emulator.transmit(&mut out);

@@ -39,6 +39,10 @@ pub struct Options {
     pub speedup: Option<f64>,
     /// `--inject-cycle-delay N:MS` (testing: every Nth control cycle MS longer).
     pub inject_cycle_delay: Option<String>,
+    /// `--pose-source` (`external` or `slam`; default: the stored POSE_SOURCE).
+    pub pose_source: Option<String>,
+    /// `--start X,Y,PSI_DEG` (north m, east m, heading deg).
+    pub start: Option<[f64; 3]>,
 }
 
 impl Daemon {
@@ -55,6 +59,11 @@ impl Daemon {
             tlog: opts.tlog.clone(),
             state_dir: Some(opts.state_dir.clone()),
             map: opts.map.clone(),
+            pose_source: opts
+                .pose_source
+                .as_deref()
+                .map(|s| s.parse().unwrap_or_else(|e| panic!("{e}"))),
+            start: opts.start,
             inject_cycle_delay: opts
                 .inject_cycle_delay
                 .as_deref()

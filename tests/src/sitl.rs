@@ -1,5 +1,6 @@
 //! The SITL rig the end-to-end SITL tests share: the simulator (firmware in the loop, emulated
-//! RPLidar on a pty, ground-truth ODOMETRY) on a thread of its own and the daemon in-process
+//! RPLidar on a pty, ground-truth ODOMETRY unless the daemon localises with SLAM:
+//! [`RigOptions::slam`]) on a thread of its own and the daemon in-process
 //! (its real shell, [`Daemon`]) over the real links, with the test [`GroundStation`] on the
 //! daemon's ground-station endpoint.
 //!
@@ -30,6 +31,18 @@ fn free_port() -> SocketAddr {
         .unwrap()
         .local_addr()
         .unwrap()
+}
+
+/// How a rig is set up beyond its map and start.
+#[derive(Debug, Clone, Default)]
+pub struct RigOptions {
+    /// The simulated battery.
+    pub electrics: Electrics,
+    /// The daemon localises with lidar SLAM (`--pose-source slam`, its frame at the start
+    /// pose) and the simulator sends no ground truth.
+    pub slam: bool,
+    /// While set, the simulator's lidar returns no beam (see `SitlConfig::lidar_blind`).
+    pub lidar_blind: Option<Arc<AtomicBool>>,
 }
 
 /// A running simulator and daemon with a ground station.
@@ -72,6 +85,22 @@ impl Rig {
         start: PoseNed,
         electrics: Electrics,
     ) -> Rig {
+        let opts = RigOptions {
+            electrics,
+            ..RigOptions::default()
+        };
+        Self::start_opts(name, map, world, start, &opts)
+    }
+
+    /// As [`Rig::start_in`] with `opts`.
+    #[must_use]
+    pub fn start_opts(
+        name: &str,
+        map: &str,
+        world: World,
+        start: PoseNed,
+        opts: &RigOptions,
+    ) -> Rig {
         let dir = temp_dir(name);
         let speedup = std::env::var("SAUCER_SITL_SPEEDUP")
             .ok()
@@ -86,11 +115,12 @@ impl Rig {
             seed: 5,
             boat_port: BoatPortSpec::Udp(boat),
             lidar_pty: lidar.clone(),
-            pose_to: Some(pose),
+            pose_to: (!opts.slam).then_some(pose),
             pose_rate_hz: 20.0,
             duration_s: 0.0,
             speedup,
-            electrics,
+            electrics: opts.electrics,
+            lidar_blind: opts.lidar_blind.clone(),
         };
         let stop = Arc::new(AtomicBool::new(false));
         let s = stop.clone();
@@ -103,11 +133,16 @@ impl Rig {
         });
         ready_rx.recv_timeout(Duration::from_secs(5)).unwrap();
         let gs = GroundStation::bind().unwrap();
+        let mut gcs = vec![format!("udpout:127.0.0.1:{}", gs.port().unwrap())];
+        if !opts.slam {
+            gcs.insert(0, format!("udpin:{pose}"));
+        }
         let daemon = Daemon::start(&Options {
-            gcs: vec![
-                format!("udpin:{pose}"),
-                format!("udpout:127.0.0.1:{}", gs.port().unwrap()),
-            ],
+            gcs,
+            pose_source: opts.slam.then(|| "slam".to_owned()),
+            start: opts
+                .slam
+                .then_some([start.x_m, start.y_m, start.psi_rad.to_degrees()]),
             state_dir: dir.join("state"),
             map: Some(map.to_owned()),
             boat: Some(format!("udpout:{boat}")),

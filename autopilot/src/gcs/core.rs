@@ -153,6 +153,13 @@ pub const PARAMS: &[ParamDef] = &[
         "critical battery: 0 warn, 1 return, 2 hold",
     ),
     ParamDef::new(
+        "POSE_SOURCE",
+        0.0,
+        0.0,
+        1.0,
+        "pose from 0: external positioning over MAVLink (ODOMETRY, VISION_POSITION_ESTIMATE, ATT_POS_MOCAP), 1: lidar SLAM (external poses ignored)",
+    ),
+    ParamDef::new(
         "MIS_MAX_ITEMS",
         1000.0,
         1.0,

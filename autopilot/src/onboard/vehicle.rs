@@ -6,20 +6,28 @@
 //! thruster command [`PilotVehicle::step`] returns. Safety rules that live here:
 //! - disarmed, or without a fresh pose, the command is neutral (zero thrust, angles kept);
 //! - a pose older than [`PilotVehicle::POSE_TIMEOUT_S`] stops the thrusters and says so once;
+//! - with SLAM as the pose source ([`PilotVehicle::set_pose_source`]), external pose messages
+//!   are ignored, and SLAM losing track (no trusted revolution for 1 s, diverged or blind) is a
+//!   failsafe: an armed boat under way switches to Hold and says so (`Failsafe: SLAM lost
+//!   track; holding`); when SLAM has track again it holds where it is (no resumed go-to);
 //! - arming needs a pose unless forced;
 //! - whenever neutral goes out instead of the pilot's command (the cases above, or a control
 //!   cycle that overran: [`PilotVehicle::withhold`]), the pilot's rate limits restart from
 //!   neutral, so thrust returns at the allocator's rates and not in a burst.
 
+use super::slam_pose::OnboardSlam;
 use super::tasks::{expand, expand_with, Expanded};
 use crate::actuation::ThrusterCommand;
 use crate::frames::PoseNed;
 use crate::gcs::{Mode, Outcome, Vehicle, VehicleCommand, VehicleEvent, VehicleState};
 use crate::pilot::{Activity, Event, Inputs, Pilot, PoseMeasurement, Task, Telemetry};
+use crate::pose_source::PoseSource;
 use crate::sensors::{Range, Scan};
 use crate::time::Instant;
 use mission::{FlatEarth, Plans, PointNed};
 
+/// MAV_SEVERITY_CRITICAL.
+const CRITICAL: u8 = 2;
 /// MAV_SEVERITY_WARNING.
 const WARNING: u8 = 4;
 /// MAV_SEVERITY_INFO.
@@ -57,6 +65,12 @@ pub struct PilotVehicle {
     clock_scale: f64,
     /// DOCK_LASTWP: a final waypoint with a yaw is a dock.
     last_waypoint_dock: bool,
+    /// SLAM, when it is the pose source (`POSE_SOURCE = 1`).
+    slam: Option<OnboardSlam>,
+    /// Where SLAM's frame is placed when it starts without an estimate.
+    slam_start: PoseNed,
+    /// External pose messages ignored because SLAM is the pose source.
+    external_ignored: u64,
 }
 
 impl PilotVehicle {
@@ -96,7 +110,63 @@ impl PilotVehicle {
             events: Vec::new(),
             clock_scale: 1.0,
             last_waypoint_dock: true,
+            slam: None,
+            slam_start: PoseNed::new(home.north_m, home.east_m, 0.0),
+            external_ignored: 0,
         }
+    }
+
+    /// Where SLAM's frame is placed if SLAM starts before the pilot has an estimate (the
+    /// boat's start pose; default: home, heading north). Non-finite poses are ignored.
+    pub fn set_slam_start(&mut self, start: PoseNed) {
+        if start.to_vector().iter().all(|v| v.is_finite()) {
+            self.slam_start = start;
+        }
+    }
+
+    /// Selects the pose source (`POSE_SOURCE`; the daemon calls this every cycle). Switching to
+    /// SLAM starts it at the next lidar revolution, at the current estimate if there is one;
+    /// switching away drops SLAM and its map. Each switch is said in words.
+    pub fn set_pose_source(&mut self, source: PoseSource) {
+        match (source, self.slam.is_some()) {
+            (PoseSource::Slam, false) => {
+                self.slam = Some(OnboardSlam::new(
+                    self.slam_start,
+                    crate::slam::SlamConfig::default(),
+                ));
+                self.text(
+                    INFO,
+                    "Pose: source is lidar SLAM; external positioning ignored",
+                );
+            }
+            (PoseSource::External, true) => {
+                self.slam = None;
+                self.text(INFO, "Pose: source is external positioning over MAVLink");
+            }
+            _ => {}
+        }
+    }
+
+    /// The pose source in use.
+    #[must_use]
+    pub fn pose_source(&self) -> PoseSource {
+        if self.slam.is_some() {
+            PoseSource::Slam
+        } else {
+            PoseSource::External
+        }
+    }
+
+    /// SLAM, when it is the pose source.
+    #[must_use]
+    pub fn slam(&self) -> Option<&OnboardSlam> {
+        self.slam.as_ref()
+    }
+
+    /// External pose messages ignored because SLAM is the pose source.
+    #[must_use]
+    pub fn external_poses_ignored(&self) -> u64 {
+        self.external_ignored
     }
 
     /// Sets DOCK_LASTWP (a mission's final waypoint with a yaw docks at that heading).
@@ -181,12 +251,35 @@ impl PilotVehicle {
 
     /// One control cycle at `now`: the command to send to the boat.
     pub fn step(&mut self, now: Instant) -> ThrusterCommand {
+        let scan = self.pending_scan.take();
+        if let Some(slam) = self.slam.as_mut() {
+            let estimate = self
+                .telemetry
+                .filter(|t| t.activity != Activity::WaitingForPose)
+                .map(|t| t.pose);
+            let r = slam.step(
+                now,
+                scan.as_ref(),
+                &self.pilot,
+                &self.last_command,
+                estimate,
+            );
+            if r.measurement.is_some() {
+                self.pending_pose = r.measurement;
+            }
+            for (severity, text) in &r.texts {
+                self.text(*severity, text);
+            }
+            if r.lost && self.armed && self.mode != Mode::Hold {
+                self.run(Mode::Hold, Vec::new());
+                self.text(CRITICAL, "Failsafe: SLAM lost track; holding");
+            }
+        }
         let pose = self.pending_pose.take();
         if let Some(p) = pose {
             self.last_pose_at = Some(p.stamp.min(now));
             self.pose_lost_reported = false;
         }
-        let scan = self.pending_scan.take();
         let ranges = std::mem::take(&mut self.pending_ranges);
         let inputs = Inputs {
             scan: scan.as_ref(),
@@ -526,6 +619,10 @@ impl Vehicle for PilotVehicle {
     }
 
     fn measure_pose(&mut self, received: std::time::Duration, pose: PoseNed) {
+        if self.slam.is_some() {
+            self.external_ignored += 1;
+            return;
+        }
         let stamp = Instant::from_secs_f64(received.as_secs_f64() * self.clock_scale);
         PilotVehicle::measure_pose(self, PoseMeasurement { stamp, pose });
     }
@@ -632,6 +729,101 @@ mod tests {
             .collect();
         assert_eq!(lost.len(), 1, "{lost:?}");
         assert!(!v.state().pose_valid);
+    }
+
+    #[test]
+    fn with_slam_the_pose_comes_from_the_lidar_and_losing_track_holds() {
+        use crate::pose_source::tests::scan_at;
+        let mut v = vehicle();
+        let p = PoseNed::new(2.0, 2.5, 0.0);
+        v.set_slam_start(p);
+        v.set_pose_source(PoseSource::Slam);
+        assert_eq!(v.pose_source(), PoseSource::Slam);
+        // External positioning is ignored.
+        Vehicle::measure_pose(
+            &mut v,
+            std::time::Duration::ZERO,
+            PoseNed::new(9.0, 9.0, 0.0),
+        );
+        v.step(at(0.0));
+        assert_eq!(v.external_poses_ignored(), 1);
+        assert!(!v.state().pose_valid);
+        // 50 Hz cycles, a revolution every 9th (0.18 s); the room as seen from p.
+        let run = |v: &mut PilotVehicle, from: u32, to: u32, blind: bool| {
+            let mut last = ThrusterCommand::default();
+            for k in from..to {
+                let t = f64::from(k) * 0.02;
+                if k % 9 == 0 {
+                    let mut s = scan_at(p, t);
+                    if blind {
+                        s.beams.iter_mut().for_each(|b| b.range_m = None);
+                    }
+                    v.scan(s);
+                }
+                last = v.step(at(t));
+            }
+            last
+        };
+        run(&mut v, 1, 50, false);
+        let s = v.state();
+        assert!(s.pose_valid);
+        // Exact ranges, standing still: the estimate within 5 cm of the truth [m] (37 mm seen:
+        // the match's bias on 4 cm cells, see pose_source::tests).
+        assert!(s.pose.distance_m(p) < 0.05, "{:?}", s.pose);
+        let started = texts(&mut v);
+        assert!(
+            started
+                .iter()
+                .any(|t| t.starts_with("SLAM: started at 2.00 m N, 2.50 m E")),
+            "{started:?}"
+        );
+        let arm = VehicleCommand::Arm {
+            arm: true,
+            force: false,
+        };
+        assert_eq!(v.command(arm), Outcome::Accepted);
+        let goto = VehicleCommand::GoTo {
+            point: PointNed::new(4.0, 2.5),
+            heading_rad: f64::NAN,
+        };
+        assert_eq!(v.command(goto), Outcome::Accepted);
+        run(&mut v, 50, 60, false);
+        assert_eq!(v.state().mode, Mode::Guided);
+        // The lidar goes blind: lost after 1 s, Hold, said in words; no thrust.
+        let last = run(&mut v, 60, 140, true);
+        let said = texts(&mut v);
+        assert!(
+            said.iter().any(|t| t.starts_with("SLAM: lost track")),
+            "{said:?}"
+        );
+        assert!(
+            said.iter()
+                .any(|t| t == "Failsafe: SLAM lost track; holding"),
+            "{said:?}"
+        );
+        assert_eq!(v.state().mode, Mode::Hold);
+        assert!(v.slam().is_some_and(OnboardSlam::is_lost));
+        assert_eq!(last.thrust_n, [0.0; 3]);
+        // Seen again, from where the estimate (dead reckoning since the lidar went blind) puts
+        // the boat (this test has no physics; the boat would have coasted there): tracking
+        // again, still holding.
+        for k in 140..200 {
+            let t = f64::from(k) * 0.02;
+            if k % 9 == 0 {
+                v.scan(scan_at(v.state().pose, t));
+            }
+            v.step(at(t));
+        }
+        let said = texts(&mut v);
+        assert!(
+            said.iter().any(|t| t.starts_with("SLAM: tracking again")),
+            "{said:?}"
+        );
+        assert_eq!(v.state().mode, Mode::Hold);
+        assert!(v.state().pose_valid);
+        // Back to external positioning: SLAM is dropped, external poses count again.
+        v.set_pose_source(PoseSource::External);
+        assert!(v.slam().is_none());
     }
 
     #[test]

@@ -162,6 +162,12 @@ impl Pilot {
         self.sequencer.replace_tasks(tasks);
     }
 
+    /// The vessel the pilot was set up for (its thruster layout turns a command into τ).
+    #[must_use]
+    pub fn vessel(&self) -> &VesselParams {
+        &self.vessel
+    }
+
     /// The observer (its estimate and counters of rejected inputs).
     #[must_use]
     pub fn observer(&self) -> &Observer {

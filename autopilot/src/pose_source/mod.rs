@@ -1,13 +1,18 @@
-//! Where the pilot's pose comes from, and what the SLAM pose source shares between the daemon
-//! and the simulator's lock-step runner: the SLAM map set-up for a chart ([`slam_map`]), the
-//! observer's prediction as SLAM's odometry hint ([`hint`]) and the names of SLAM's outcomes.
-//! Pure: no IO, no clock.
+//! Where the pilot's pose comes from ([`PoseSource`], parameter `POSE_SOURCE`), SLAM as the
+//! daemon's pose source with its lost / regained tracking state ([`SlamTracker`]), and what the
+//! SLAM pose source shares between the daemon and the simulator's lock-step runner: the SLAM
+//! map set-up for a chart ([`slam_map`]), the observer's prediction as SLAM's odometry hint
+//! ([`hint`]) and the names of SLAM's outcomes. Pure: no IO, no clock.
 
 pub mod hint;
 pub mod slam_map;
+pub mod source;
+pub mod tracker;
 
 pub use hint::observer_hint;
 pub use slam_map::{map_geometry, MAP_MARGIN_M, SLAM_RESOLUTION_M};
+pub use source::PoseSource;
+pub use tracker::{Revolution, SlamTracker, TrackEvent};
 
 use crate::slam::Status;
 
@@ -23,3 +28,6 @@ pub fn status_name(s: Status) -> &'static str {
         Status::Degenerate => "degenerate",
     }
 }
+
+#[cfg(test)]
+pub(crate) mod tests;

@@ -3,7 +3,9 @@
 //! sockets, the clock, the files (parameters, plans, .tlog) and the link threads (boat link,
 //! lidar), hands frames, sensor data and the time to the cores, and runs the 50 Hz control
 //! cycle. Poses come from external positioning over the GCS link (ODOMETRY,
-//! VISION_POSITION_ESTIMATE, ATT_POS_MOCAP; the simulator sends ground truth this way).
+//! VISION_POSITION_ESTIMATE, ATT_POS_MOCAP; the simulator sends ground truth this way when asked)
+//! or, with the parameter `POSE_SOURCE = 1` (or `--pose-source slam`), from lidar SLAM on the
+//! revolutions of `--lidar` (`autopilot::onboard::slam_pose`), its frame placed at `--start`.
 
 use anyhow::{bail, Context as _};
 use autopilot::gcs::cycle::CycleTiming;
@@ -62,6 +64,16 @@ pub struct Args {
     /// Map: a bundled name (harbour, basin, open) or a map file (default: the config's `map`, else harbour).
     #[arg(long)]
     pub map: Option<String>,
+    /// Pose source for this run, overriding the stored POSE_SOURCE parameter: external
+    /// (positioning over MAVLink: ODOMETRY, VISION_POSITION_ESTIMATE, ATT_POS_MOCAP) or slam
+    /// (lidar SLAM on the `--lidar` revolutions; external poses are ignored).
+    #[arg(long, value_name = "external|slam")]
+    pub pose_source: Option<autopilot::pose_source::PoseSource>,
+    /// Where the boat starts, north m, east m, heading deg in the map's frame: home until the
+    /// boat is armed, and where SLAM places its frame (the Basin-relative frame) when it starts
+    /// without a pose (default: the bundled map's start, else the map's origin).
+    #[arg(long, value_name = "X,Y,PSI_DEG", value_parser = parse_start, allow_hyphen_values = true)]
+    pub start: Option<[f64; 3]>,
     /// Testing only: make every Nth control cycle MS milliseconds longer (a sleep before the
     /// pilot runs) to exercise the overrun handling, e.g. `10:45`.
     #[arg(long, value_name = "N:MS", value_parser = parse_cycle_delay)]
@@ -100,6 +112,22 @@ pub fn parse_cycle_delay(s: &str) -> Result<CycleDelay, String> {
         every,
         delay: Duration::from_millis(ms),
     })
+}
+
+/// Parses `--start X,Y,PSI_DEG`.
+///
+/// # Errors
+/// Not three finite numbers separated by commas, in one line.
+pub fn parse_start(s: &str) -> Result<[f64; 3], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("{s:?}: {e} (expected X,Y,PSI_DEG)"))?;
+    match v[..] {
+        [x, y, psi] if v.iter().all(|a| a.is_finite()) => Ok([x, y, psi]),
+        _ => Err(format!("{s:?}: expected three finite numbers X,Y,PSI_DEG")),
+    }
 }
 
 #[derive(Debug, Default, serde::Deserialize)]
@@ -301,6 +329,12 @@ pub fn start(args: Args, stop: Arc<Notify>) -> anyhow::Result<ExitCode> {
             eprintln!("autopilot: {}: {e}", params_path.display());
         }
     }
+    if let Some(source) = args.pose_source {
+        params.set(
+            autopilot::pose_source::PoseSource::PARAM,
+            source.param_value(),
+        )?;
+    }
     let plans_path = state_dir.join("plans.json");
     let plans = match read_state(&plans_path)? {
         Some(text) => {
@@ -308,7 +342,10 @@ pub fn start(args: Args, stop: Arc<Notify>) -> anyhow::Result<ExitCode> {
         }
         None => mission::Plans::default(),
     };
-    let start = bundled(&map_name).map(|b| b.info.start).unwrap_or_default();
+    let start = match args.start {
+        Some([x, y, psi_deg]) => autopilot::frames::PoseNed::new(x, y, psi_deg.to_radians()),
+        None => bundled(&map_name).map(|b| b.info.start).unwrap_or_default(),
+    };
     let mut gcs = Gcs::new(
         params,
         plans.clone(),
@@ -336,6 +373,7 @@ pub fn start(args: Args, stop: Arc<Notify>) -> anyhow::Result<ExitCode> {
     );
     let mut vehicle = vehicle;
     vehicle.set_clock_scale(args.speedup);
+    vehicle.set_slam_start(start);
     let io = Io {
         boat,
         lidar: args.lidar.clone(),
@@ -582,6 +620,11 @@ async fn serve(
                 io.vessel.hull_radius_m,
             );
             vehicle.set_origin(gcs.origin().geo);
+            vehicle.set_pose_source(autopilot::pose_source::PoseSource::from_param(
+                gcs.params()
+                    .get(autopilot::pose_source::PoseSource::PARAM)
+                    .unwrap_or(0.0),
+            ));
             vehicle
                 .set_last_waypoint_dock(gcs.params().get("DOCK_LASTWP").is_none_or(|v| v >= 0.5));
             let began = t0.elapsed();
@@ -981,6 +1024,16 @@ mod tests {
             }
             assert_eq!(queued, [0, 1, 2, 3], "the first four wait in the queue");
         });
+    }
+
+    #[test]
+    fn start_poses_parse_with_clear_errors() {
+        assert_eq!(parse_start("1,3.2,-90"), Ok([1.0, 3.2, -90.0]));
+        assert_eq!(parse_start(" 1 , 2 , 3 "), Ok([1.0, 2.0, 3.0]));
+        for bad in ["", "1,2", "1,2,3,4", "1,x,3", "1,inf,3", "nan,0,0"] {
+            let e = parse_start(bad).unwrap_err();
+            assert!(e.contains("X,Y,PSI_DEG"), "{bad:?}: {e}");
+        }
     }
 
     #[test]

@@ -69,6 +69,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         duration_s: args.duration_s,
         speedup: 1.0,
         electrics: args.battery.electrics()?,
+        lidar_blind: None,
     })?;
     for e in &sitl.endpoints {
         println!("{e}");

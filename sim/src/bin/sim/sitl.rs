@@ -1,7 +1,9 @@
 //! `sim sitl`: interactive SITL for QGroundControl. The simulator (this process) and the
 //! `autopilot` daemon (and the map view) run as separate processes over the real links: the
-//! boat link on UDP, the emulated RPLidar on a pseudo-terminal, the ground-truth pose as
-//! ODOMETRY on a daemon endpoint of its own. With no `--gcs`, QGroundControl connects on UDP
+//! boat link on UDP, the emulated RPLidar on a pseudo-terminal, and with `--pose truth` the
+//! ground-truth pose as ODOMETRY on a daemon endpoint of its own; with `--pose slam` no ground
+//! truth leaves the simulator and the daemon localises with lidar SLAM (`--pose-source slam`,
+//! its frame placed at the start pose). With no `--gcs`, QGroundControl connects on UDP
 //! 14550 with no set-up; each `--gcs` is passed to the daemon instead. Ctrl-C (SIGINT) or
 //! SIGTERM stops all of them.
 
@@ -25,6 +27,11 @@ pub struct Args {
     /// Start pose: north m, east m, heading deg (default: the bundled map's start).
     #[arg(long, value_name = "X,Y,PSI_DEG", value_parser = parse_triple, allow_hyphen_values = true)]
     start: Option<[f64; 3]>,
+    /// Pose source of the daemon: `truth` (the simulator sends ground-truth ODOMETRY, as a
+    /// lab's motion capture would) or `slam` (no ground truth is sent; the daemon runs lidar
+    /// SLAM). Default truth: SLAM diverges at the harbour's start (issue 10).
+    #[arg(long, value_name = "truth|slam", default_value = "truth")]
+    pose: String,
     /// Thrust allocation mode: fixed, 1, 2, 3 or 4.
     #[arg(long, default_value = "fixed")]
     mode: String,
@@ -129,6 +136,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !(args.speedup.is_finite() && (0.1..=50.0).contains(&args.speedup)) {
         bail!("--speedup {}: must be between 0.1 and 50", args.speedup);
     }
+    let slam = match args.pose.as_str() {
+        "truth" => false,
+        "slam" => true,
+        p => bail!("--pose {p:?}: expected truth or slam"),
+    };
     let _: autopilot::allocation::Mode = args
         .mode
         .parse()
@@ -154,11 +166,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         seed: args.seed,
         boat_port: BoatPortSpec::Udp(boat_addr),
         lidar_pty: lidar_pty.clone(),
-        pose_to: Some(pose_addr),
+        pose_to: (!slam).then_some(pose_addr),
         pose_rate_hz: 20.0,
         duration_s: args.duration_s,
         speedup: args.speedup,
         electrics: args.battery.electrics()?,
+        lidar_blind: None,
     })?;
     for e in &sitl.endpoints {
         println!("sim sitl: {e}");
@@ -174,8 +187,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .arg(&lidar_pty)
         .arg("--state-dir")
         .arg(&state_dir)
-        .args(["--gcs", &format!("udpin:{pose_addr}")])
-        .args(["--speedup", &args.speedup.to_string()]);
+        .args(["--speedup", &args.speedup.to_string()])
+        .args([
+            "--start",
+            &format!("{},{},{}", start.x_m, start.y_m, start.psi_rad.to_degrees()),
+        ]);
+    if slam {
+        daemon.args(["--pose-source", "slam"]);
+    } else {
+        daemon
+            .args(["--pose-source", "external"])
+            .args(["--gcs", &format!("udpin:{pose_addr}")]);
+    }
     let gcs = if args.gcs.is_empty() {
         vec!["udpout:127.0.0.1:14550".to_owned()]
     } else {
