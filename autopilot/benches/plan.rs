@@ -5,7 +5,8 @@
 //!    the median times per query.
 //! 2. On the thesis cost map of the bundled harbour (256×256 at 0.1 m) and the harbour scaled to
 //!    512×512 and 1024×1024 (same water, finer cells): full replan across the map, map update
-//!    from one 360-beam revolution, distance transform + inflation.
+//!    from one 360-beam revolution, and the cost-map rebuild in its two halves (exact distance
+//!    transform + inflation classes; distances in metres + eq. 5.6 weights) and whole.
 //!
 //! Times are medians of repeated runs (std::time::Instant, the bench is a shell, not a core).
 
@@ -193,15 +194,23 @@ fn harbour(k: usize) {
         2 => 20,
         _ => 8,
     };
-    let edt: Vec<f64> = (0..reps)
-        .map(|_| {
-            // A full rebuild: the distance transform is not skipped for unchanged obstacles.
-            cost.invalidate();
-            let t = Instant::now();
-            cost.rebuild(&map);
-            t.elapsed().as_secs_f64() * 1e6
-        })
-        .collect();
+    // Each half of a full rebuild, and the whole (the distance transform is not skipped for
+    // unchanged obstacles, every weight is recomputed).
+    let mut timed = |part: fn(&mut CostMap, &OccupancyMap)| -> f64 {
+        median(
+            (0..reps)
+                .map(|_| {
+                    cost.invalidate();
+                    let t = Instant::now();
+                    part(&mut cost, &map);
+                    t.elapsed().as_secs_f64() * 1e6
+                })
+                .collect(),
+        )
+    };
+    let inflation = timed(|c, m| c.rebuild_inflation(m));
+    let weights = timed(|c, _| c.rebuild_weights());
+    let full = timed(|c, m| c.rebuild(m));
     // Full replan across the map: from the start to the reachable free cell farthest away.
     let mut reach = Reachable::new();
     let s = cost.cell_at(start.x_m, start.y_m).unwrap_or(0);
@@ -246,11 +255,10 @@ fn harbour(k: usize) {
         })
         .collect();
     println!(
-        "harbour {}×{} ({:.3} m): EDT+inflation+costs median {:.0} µs; full replan median {:.0} µs ({} expanded, {:.1} m to ({gx:.1}, {gy:.1})); 360-beam scan update median {:.1} µs",
+        "harbour {}×{} ({:.3} m): EDT+inflation median {inflation:.0} µs, cost weights median {weights:.0} µs, full rebuild median {full:.0} µs; full replan median {:.0} µs ({} expanded, {:.1} m to ({gx:.1}, {gy:.1})); 360-beam scan update median {:.1} µs",
         g.rows,
         g.cols,
         g.resolution_m,
-        median(edt),
         median(plan),
         expanded,
         length,

@@ -110,8 +110,24 @@ impl CostMap {
     /// transform is skipped when the obstacles are exactly those of the last one (only free
     /// and unknown water changed, the common case while exploring), and a cell's distance and
     /// weight are recomputed only where its distance changed (new obstacles move few).
+    ///
+    /// The same as [`CostMap::rebuild_inflation`] followed by [`CostMap::rebuild_weights`].
     pub fn rebuild(&mut self, map: &OccupancyMap) {
-        if map.size() != (self.geometry.rows, self.geometry.cols) {
+        if map.size() != self.size() {
+            return;
+        }
+        self.rebuild_inflation(map);
+        self.rebuild_weights();
+    }
+
+    /// The first half of [`CostMap::rebuild`]: the obstacles of `map`, their distance
+    /// transform (skipped when they did not change) and every cell's class (obstacle, inside
+    /// the inflation radius from the squared distance, unknown, free; no square root). The
+    /// distances in metres, the weights, [`CostMap::min_weight`] and the build stamp stay those
+    /// of the previous build until [`CostMap::rebuild_weights`] (benchmarks time the halves
+    /// apart). A map of another size is ignored.
+    pub fn rebuild_inflation(&mut self, map: &OccupancyMap) {
+        if map.size() != self.size() {
             return;
         }
         self.geometry = *map.geometry();
@@ -126,11 +142,28 @@ impl CostMap {
             self.edt_from.copy_from_slice(mask);
             self.edt_valid = true;
         }
+        let r2 = self.inflation_r2();
+        let cells = self.edt.squared_cells().iter().zip(log_odds);
+        for ((&d2, &l), class) in cells.zip(&mut self.class) {
+            *class = if d2 == 0.0 {
+                CellClass::Obstacle
+            } else if d2 < r2 {
+                CellClass::Inflated
+            } else if !(l > occ || l < free) {
+                CellClass::Unknown
+            } else {
+                CellClass::Free
+            };
+        }
+        self.revision = map.revision();
+    }
+
+    /// The second half of [`CostMap::rebuild`]: distances [m] and eq. 5.6 weights from the
+    /// last distance transform (recomputed only where the squared distance changed since they
+    /// were last computed), the smallest weight outside the inflation and a new build stamp.
+    pub fn rebuild_weights(&mut self) {
         let res = self.geometry.resolution_m;
-        // Blocked when d² < (r/res)² (cells²); the epsilon keeps a centre exactly on the radius
-        // traversable despite rounding in r/res.
-        let r_cells = self.params.inflation_radius_m / res;
-        let r2 = r_cells * r_cells - 1e-9;
+        let r2 = self.inflation_r2();
         let (gain, off) = (self.params.weight_gain, self.params.weight_offset_m);
         let mut min_w = f64::INFINITY;
         let cells = self
@@ -138,10 +171,8 @@ impl CostMap {
             .squared_cells()
             .iter()
             .zip(&mut self.weighed_d2)
-            .zip(log_odds)
-            .zip(self.dist_m.iter_mut().zip(&mut self.weight))
-            .zip(&mut self.class);
-        for ((((&d2, weighed), &l), (dist, weight)), class) in cells {
+            .zip(self.dist_m.iter_mut().zip(&mut self.weight));
+        for ((&d2, weighed), (dist, weight)) in cells {
             // NaN never equals: the first rebuild computes every cell.
             if d2 != *weighed {
                 *weighed = d2;
@@ -153,22 +184,19 @@ impl CostMap {
                 *weight = 1.0 + gain / (off + *dist);
             }
             let w = *weight;
-            *class = if d2 == 0.0 {
-                CellClass::Obstacle
-            } else if d2 < r2 {
-                CellClass::Inflated
-            } else if !(l > occ || l < free) {
-                CellClass::Unknown
-            } else {
-                CellClass::Free
-            };
             if d2 >= r2 && w < min_w {
                 min_w = w;
             }
         }
         self.min_weight = if min_w.is_finite() { min_w } else { 1.0 };
-        self.revision = map.revision();
         self.build = BUILDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// Squared inflation radius [cells²]: blocked when d² < this. The epsilon keeps a centre
+    /// exactly on the radius traversable despite rounding in r/res.
+    fn inflation_r2(&self) -> f64 {
+        let r_cells = self.params.inflation_radius_m / self.geometry.resolution_m;
+        r_cells * r_cells - 1e-9
     }
 
     /// Makes the next [`CostMap::rebuild`] recompute the distance transform whatever the

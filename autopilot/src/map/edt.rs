@@ -20,6 +20,8 @@ pub struct DistanceTransform {
     /// Lower-envelope roots and the columns from which each one is the nearest (one row).
     s: Vec<u32>,
     t: Vec<u32>,
+    /// 1 at the columns where a new envelope segment starts (all 0 between rows).
+    mark: Vec<u32>,
 }
 
 impl DistanceTransform {
@@ -34,6 +36,7 @@ impl DistanceTransform {
             g2: vec![0; cols],
             s: vec![0; cols],
             t: vec![0; cols],
+            mark: vec![0; cols],
         }
     }
 
@@ -55,7 +58,8 @@ impl DistanceTransform {
     /// Integer arithmetic throughout (Meijster, Roerdink & Hesselink, "A general algorithm
     /// for computing distance transforms in linear time", 2000, the same lower envelope as
     /// Felzenszwalb's): the column pass sweeps whole rows (cache-friendly), the row pass builds
-    /// the envelope of the parabolas of each row.
+    /// the envelope of the parabolas of each row. A row whose column distances equal the
+    /// previous row's (inside land, say) copies its result.
     pub fn compute(&mut self, mut is_obstacle: impl FnMut(usize) -> bool) {
         let (rows, cols) = (self.rows, self.cols);
         if rows * cols == 0 {
@@ -64,15 +68,17 @@ impl DistanceTransform {
         // Larger than any real distance in the grid, small enough to square in i64.
         let inf = u32::try_from(rows + cols).unwrap_or(u32::MAX / 4);
         // Columns, downwards then upwards, a whole row at a time.
-        for r in 0..rows {
+        for (c, g) in self.g[..cols].iter_mut().enumerate() {
+            *g = if is_obstacle(c) { 0 } else { inf };
+        }
+        for r in 1..rows {
             let (above, row) = self.g.split_at_mut(r * cols);
-            let row = &mut row[..cols];
-            let prev = r.checked_sub(1).map(|p| &above[p * cols..]);
-            for c in 0..cols {
-                row[c] = if is_obstacle(r * cols + c) {
+            let above = &above[(r - 1) * cols..];
+            for (c, (x, &a)) in row[..cols].iter_mut().zip(above).enumerate() {
+                *x = if is_obstacle(r * cols + c) {
                     0
                 } else {
-                    prev.map_or(inf, |p| (p[c] + 1).min(inf))
+                    (a + 1).min(inf)
                 };
             }
         }
@@ -86,60 +92,98 @@ impl DistanceTransform {
         // Rows: lower envelope of the parabolas x ↦ (x − i)² + g(i)².
         let inf2 = i64::from(inf) * i64::from(inf);
         for r in 0..rows {
-            for (g2, &g) in self.g2.iter_mut().zip(&self.g[r * cols..(r + 1) * cols]) {
+            let row = r * cols..(r + 1) * cols;
+            if r > 0 && self.g[row.clone()] == self.g[row.start - cols..row.start] {
+                self.d2.copy_within(row.start - cols..row.start, row.start);
+                continue;
+            }
+            for (g2, &g) in self.g2.iter_mut().zip(&self.g[row.clone()]) {
                 *g2 = i64::from(g) * i64::from(g);
             }
-            let out = &mut self.d2[r * cols..(r + 1) * cols];
-            envelope(&self.g2, out, &mut self.s, &mut self.t, inf2);
+            let (s, t, mark) = (&mut self.s, &mut self.t, &mut self.mark);
+            envelope(&self.g2, &mut self.d2[row], s, t, mark, inf2);
         }
     }
 }
 
-/// One row of the transform: out[x] = min_i (x − i)² + g2[i] (as f64, [`FAR`] when only
-/// columns without obstacles contribute, i.e. the minimum is ≥ `inf2`).
-fn envelope(g2: &[i64], out: &mut [f64], s: &mut [u32], t: &mut [u32], inf2: i64) {
+/// One row of the transform: out[x] = min_i (x − i)² + g2[i] as f64 over the columns i with
+/// an obstacle (g2[i] < `inf2`); [`FAR`] everywhere when no column has one. Columns without
+/// an obstacle are skipped: their parabolas lie at or above `inf2`, beyond every real
+/// distance in the grid. `mark` must be all 0 and is left so.
+fn envelope(
+    g2: &[i64],
+    out: &mut [f64],
+    s: &mut [u32],
+    t: &mut [u32],
+    mark: &mut [u32],
+    inf2: i64,
+) {
     let m = g2.len();
-    if m == 0 || out.len() < m || s.len() < m || t.len() < m {
+    if m == 0 || out.len() < m || s.len() < m || t.len() < m || mark.len() < m {
         return;
     }
-    let f = |x: i64, i: u32| {
-        let d = x - i64::from(i);
-        d * d + g2[i as usize]
+    let Some(first) = g2.iter().position(|&g| g < inf2) else {
+        out[..m].fill(FAR);
+        return;
     };
-    // First column from which parabola u is below parabola i (i < u), floor division.
-    let sep = |i: u32, u: i64| {
-        let ii = i64::from(i);
-        (u * u - ii * ii + g2[u as usize] - g2[i as usize]).div_euclid(2 * (u - ii))
-    };
+    // The stack of parabolas s[0..=q], parabola s[k] the lowest from column t[k] on; its top
+    // (root, first column, height) is kept in registers.
     let mut q = 0usize;
-    s[0] = 0;
+    s[0] = first as u32;
     t[0] = 0;
-    for u in 1..m {
-        let ui = u as i64;
-        // Drop the parabolas u is below over their whole remaining interval.
-        while q > 0 && f(i64::from(t[q]), s[q]) > f(i64::from(t[q]), u as u32) {
-            q -= 1;
-        }
-        if f(i64::from(t[q]), s[q]) > f(i64::from(t[q]), u as u32) {
-            // q == 0 and u wins from the first column on.
-            s[0] = u as u32;
-            t[0] = 0;
+    let (mut si, mut ti, mut gi) = (first as i64, 0i64, g2[first]);
+    for (u, &gu) in g2.iter().enumerate().skip(first + 1) {
+        if gu >= inf2 {
             continue;
         }
-        let w = 1 + sep(s[q], ui);
+        let ui = u as i64;
+        if gu == 0 && gi == 0 && si + 1 == ui {
+            // A run of obstacles: the top's region ends at its own column (it holds 0 there,
+            // u holds 1), and u is the lowest from its own column on.
+            q += 1;
+            s[q] = u as u32;
+            t[q] = u as u32;
+            (si, ti) = (ui, ui);
+            continue;
+        }
+        // Whether u is strictly below the top at the top's first column.
+        let below = |si: i64, ti: i64, gi: i64| {
+            let (a, b) = (ti - si, ti - ui);
+            a * a + gi > b * b + gu
+        };
+        // Drop the parabolas u is below over their whole remaining interval.
+        while q > 0 && below(si, ti, gi) {
+            q -= 1;
+            si = i64::from(s[q]);
+            ti = i64::from(t[q]);
+            gi = g2[si as usize];
+        }
+        if below(si, ti, gi) {
+            // q == 0 and u wins from the first column on.
+            s[0] = u as u32;
+            (si, gi) = (ui, gu);
+            continue;
+        }
+        // First column from which u is below the top (floor division).
+        let w = 1 + (ui * ui - si * si + gu - gi).div_euclid(2 * (ui - si));
         if w < m as i64 {
             q += 1;
             s[q] = u as u32;
-            t[q] = u32::try_from(w).unwrap_or(0);
+            t[q] = w as u32;
+            (si, ti, gi) = (ui, w, gu);
         }
     }
-    for u in (0..m).rev() {
-        let d = f(u as i64, s[q]);
-        let v = d as f64;
-        out[u] = if d >= inf2 { FAR } else { v };
-        // Branch-free step to the previous parabola (segments are short near obstacles, so a
-        // branch here mispredicts often). t[0] = 0, so q stays ≥ 0.
-        q -= usize::from(u as u32 == t[q] && q > 0);
+    // Segment k covers t[k]..t[k+1]; the running sum of the marks is k (no serial load chain).
+    for &tk in &t[1..=q] {
+        mark[tk as usize] = 1;
+    }
+    let mut k = 0usize;
+    for (x, (o, mk)) in out[..m].iter_mut().zip(&mut mark[..m]).enumerate() {
+        k += *mk as usize;
+        *mk = 0;
+        let i = s[k] as usize;
+        let d = x as i64 - i as i64;
+        *o = (d * d + g2[i]) as f64;
     }
 }
 
@@ -171,6 +215,51 @@ mod tests {
             let density = [0.0, 0.02, 0.1, 0.5][case % 4];
             let obst: Vec<bool> = (0..rows * cols).map(|_| rng.random_bool(density)).collect();
             let mut dt = DistanceTransform::new(rows, cols);
+            dt.compute(|i| obst[i]);
+            let want = brute(rows, cols, &obst);
+            for (i, (&got, &w)) in dt.squared_cells().iter().zip(&want).enumerate() {
+                if w >= FAR {
+                    assert!(got >= FAR * 0.5, "case {case} cell {i}: {got}");
+                } else {
+                    // Exact integers: tolerance 1e-9 cells².
+                    assert!((got - w).abs() < 1e-9, "case {case} cell {i}: {got} vs {w}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn matches_brute_force_on_harbour_like_grids() {
+        // Land blocks (rows and runs of obstacles: the rows copied from the previous one, the
+        // obstacle runs without division), thin walls and columns without any obstacle (their
+        // parabolas skipped), on grids up to 48 cells a side.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for case in 0..40 {
+            let rows = rng.random_range(1..48);
+            let cols = rng.random_range(1..48);
+            let mut obst = vec![false; rows * cols];
+            for _ in 0..rng.random_range(0..5) {
+                let (r0, c0) = (rng.random_range(0..rows), rng.random_range(0..cols));
+                let (h, w) = (rng.random_range(1..=rows), rng.random_range(1..=cols));
+                for r in r0..(r0 + h).min(rows) {
+                    for c in c0..(c0 + w).min(cols) {
+                        obst[r * cols + c] = true;
+                    }
+                }
+            }
+            for _ in 0..rng.random_range(0..4) {
+                obst[rng.random_range(0..rows * cols)] = true;
+            }
+            // Clear a few whole columns (no obstacle anywhere in them).
+            for _ in 0..rng.random_range(0..3) {
+                let c = rng.random_range(0..cols);
+                for r in 0..rows {
+                    obst[r * cols + c] = false;
+                }
+            }
+            let mut dt = DistanceTransform::new(rows, cols);
+            // Twice on the same buffers: the second run must not see leftovers of the first.
+            dt.compute(|i| !obst[i]);
             dt.compute(|i| obst[i]);
             let want = brute(rows, cols, &obst);
             for (i, (&got, &w)) in dt.squared_cells().iter().zip(&want).enumerate() {
