@@ -1,12 +1,12 @@
 //! Issue 10's acceptance, shortened for CI: exploring the bundled basin with `pose = "slam"`
 //! (lidar noise on, the autopilot steered by the SLAM pose alone) for 90 s, over three seeds.
 //!
-//! Asserted: no divergence, heading RMSE ≤ 1° and ATE RMSE ≤ 3 cm per run (the issue's targets).
-//! Seeds 1-3 give 26.8, 24.7 and 25.3 mm (heading RMSE 0.20, 0.20, 0.13°) since the matcher keeps
-//! the prediction along directions the scan does not constrain (seed 2 was 30.4 mm before). The
-//! error grows along the basin's 13 m length where neither end wall is within the lidar's 6 m
-//! (only the side walls and two small obstacles fix the position along it; the largest single
-//! error is 5-7 cm there) and shrinks when the boat comes back towards the start.
+//! Asserted: no divergence, heading RMSE ≤ 1° (the issue's target) and ATE RMSE ≤ 2 cm per run
+//! (the issue's 3 cm, with margin). Seeds 1-3 give 13.3, 11.9 and 13.6 mm (heading RMSE 0.08,
+//! 0.12, 0.12°) since the matcher reads free cells as unknown (`OccupancyGrid::
+//! interpolate_occupied`; 26.8, 24.7 and 25.3 mm before: the match settled 1-3 cm into walls).
+//! The error is largest (3-4 cm) along the basin's 13 m length where neither end wall is within
+//! the lidar's 6 m (only the side walls and two small obstacles fix the position along it).
 
 use sim::runner;
 use sim::scenario::{PoseSource, Scenario};
@@ -57,9 +57,9 @@ fn slam_explores_the_basin_within_three_centimetres_and_one_degree() {
             r.sim_time_s
         );
         assert!(!sl.diverged, "seed {seed}: {:?}", sl.diverged_reason);
-        // Issue 10: ATE RMSE ≤ 3 cm, heading RMSE ≤ 1°.
+        // Issue 10: ATE RMSE ≤ 3 cm (here ≤ 2 cm), heading RMSE ≤ 1°.
         assert!(
-            sl.ate_rmse_m <= 0.03,
+            sl.ate_rmse_m <= 0.02,
             "seed {seed}: ATE RMSE {} m",
             sl.ate_rmse_m
         );

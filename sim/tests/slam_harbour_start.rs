@@ -11,9 +11,10 @@
 //! the degeneracy (`Slam::known_weights`): a surface just come into range has nothing to be
 //! matched against until it is in the map.
 //!
-//! What remains: the position across the breakwater is 2-4 cm off towards it (the wall's
-//! occupied band grows behind its face: noisy returns behind it are hit, never passed), so the
-//! ATE RMSE is about 3 cm, not below the issue's 3 cm with margin; asserted ≤ 4 cm.
+//! Across the breakwater the match used to settle 2-4 cm into it (ATE RMSE 30-34 mm over seeds
+//! 1-3): the matcher read free cells as they are, so the free water in front of a wall pulled
+//! the noisy endpoints into it harder than the unknown cells behind pulled them out; it now reads
+//! free cells as unknown (`OccupancyGrid::interpolate_occupied`): 16.4 / 9.1 / 13.1 mm.
 use sim::runner;
 use sim::scenario::Scenario;
 use std::path::Path;
@@ -43,9 +44,9 @@ fn slam_holds_the_harbour_start() {
         // It moved off the start along the breakwater (at least 2 m).
         assert!(r.path_length_m > 2.0, "seed {seed}: {} m", r.path_length_m);
         assert!(!sl.diverged, "seed {seed}: {:?}", sl.diverged_reason);
-        // ATE RMSE ≤ 4 cm (the issue's 3 cm is not met here with margin), heading RMSE ≤ 1°.
+        // Issue 10: ATE RMSE ≤ 3 cm, heading RMSE ≤ 1°.
         assert!(
-            sl.ate_rmse_m <= 0.04,
+            sl.ate_rmse_m <= 0.03,
             "seed {seed}: ATE RMSE {} m",
             sl.ate_rmse_m
         );

@@ -98,6 +98,27 @@ impl OccupancyGrid {
     /// position (Hector eq. 3-5); `None` for non-finite or absurdly distant input.
     #[must_use]
     pub fn interpolate(&self, x_ned_m: f64, y_ned_m: f64) -> Option<(f64, [f64; 2])> {
+        self.interpolate_with(x_ned_m, y_ned_m, |p| p)
+    }
+
+    /// As [`Self::interpolate`], with every sample read as at least 0.5: free cells look like
+    /// unknown ones, only surfaces stand out. What the scan matcher matches against: a wall's
+    /// face has free water in front of it and unknown cells behind it, and read as they are, the
+    /// free side's slope (from ≈ 0 up to the wall) is twice the unknown side's (from 0.5), so
+    /// the endpoints, spread by range noise on both sides of the face, are pulled into the wall
+    /// more than out of it and the match settles 1-4 cm into walls (2-4 cm at the harbour
+    /// start's breakwater); read this way both sides pull alike.
+    #[must_use]
+    pub fn interpolate_occupied(&self, x_ned_m: f64, y_ned_m: f64) -> Option<(f64, [f64; 2])> {
+        self.interpolate_with(x_ned_m, y_ned_m, |p| p.max(0.5))
+    }
+
+    fn interpolate_with(
+        &self,
+        x_ned_m: f64,
+        y_ned_m: f64,
+        read: impl Fn(f64) -> f64,
+    ) -> Option<(f64, [f64; 2])> {
         let res = self.geometry.resolution_m;
         let u = (x_ned_m - self.sample00_ned[0]) / res;
         let v = (y_ned_m - self.sample00_ned[1]) / res;
@@ -107,10 +128,10 @@ impl OccupancyGrid {
         let (u0, v0) = (u.floor(), v.floor());
         let (fu, fv) = (u - u0, v - v0);
         let (i, j) = (u0 as i64, v0 as i64);
-        let m00 = self.probability_lattice(i, j);
-        let m10 = self.probability_lattice(i + 1, j);
-        let m01 = self.probability_lattice(i, j + 1);
-        let m11 = self.probability_lattice(i + 1, j + 1);
+        let m00 = read(self.probability_lattice(i, j));
+        let m10 = read(self.probability_lattice(i + 1, j));
+        let m01 = read(self.probability_lattice(i, j + 1));
+        let m11 = read(self.probability_lattice(i + 1, j + 1));
         let m = (1.0 - fu) * ((1.0 - fv) * m00 + fv * m01) + fu * ((1.0 - fv) * m10 + fv * m11);
         let dm_du = (1.0 - fv) * (m10 - m00) + fv * (m11 - m01);
         let dm_dv = (1.0 - fu) * (m01 - m00) + fu * (m11 - m10);
@@ -219,6 +240,34 @@ mod tests {
         // At the centre the interpolation equals the cell's probability (1e-6: f32 log-odds).
         assert!((m - 0.9).abs() < 1e-6, "{m}");
         assert!(grid.interpolate(f64::NAN, 0.0).is_none());
+        assert!(grid.interpolate_occupied(f64::NAN, 0.0).is_none());
         assert!(grid.interpolate(1e300, 0.0).is_none());
+    }
+
+    #[test]
+    fn the_matcher_reads_free_cells_as_unknown() {
+        let g = GridGeometry::new(20, 20, 0.1, [0.0, 0.0]);
+        let mut grid = OccupancyGrid::unknown(g);
+        // Sensor at (0.55, 0.55), one beam north to (1.55, 0.55): a hit with free cells before.
+        grid.integrate([0.55, 0.55], &[[1.55, 0.55]], LogOddsParams::default());
+        // At a free cell's centre: 0.4 as it is, 0.5 for the matcher, flat there (1e-6).
+        let (m, _) = grid.interpolate(1.05, 0.55).unwrap();
+        let (mo, [gx, gy]) = grid.interpolate_occupied(1.05, 0.55).unwrap();
+        assert!(
+            (m - 0.4).abs() < 1e-6 && (mo - 0.5).abs() < 1e-6,
+            "{m} {mo}"
+        );
+        assert!(gx.abs() < 1e-9 && gy.abs() < 1e-9, "{gx} {gy}");
+        // Halfway between the free cell in front of the hit and the hit, and halfway between
+        // the hit and the unknown cell behind it: the same slope on both sides of the surface
+        // for the matcher ((0.9 − 0.5) / 0.1 m = 4 /m, 1e-6), not as it is (5 /m in front).
+        let (_, [front, _]) = grid.interpolate_occupied(1.50, 0.55).unwrap();
+        let (_, [behind, _]) = grid.interpolate_occupied(1.60, 0.55).unwrap();
+        assert!(
+            (front - 4.0).abs() < 1e-4 && (behind + 4.0).abs() < 1e-4,
+            "{front} {behind}"
+        );
+        let (_, [raw_front, _]) = grid.interpolate(1.50, 0.55).unwrap();
+        assert!((raw_front - 5.0).abs() < 1e-4, "{raw_front}");
     }
 }

@@ -1,6 +1,8 @@
 //! Gauss–Newton scan matching on one grid level (Kohlbrecher et al. 2011, eq. 7-13):
 //! minimise Σᵢ (1 − M(Sᵢ(ξ)))² over ξ = (x, y, ψ), where Sᵢ(ξ) puts body point i into the
-//! world frame at pose ξ and M is the bilinearly interpolated occupancy.
+//! world frame at pose ξ and M is the bilinearly interpolated occupancy, free cells read as
+//! unknown ([`OccupancyGrid::interpolate_occupied`]: so that a wall's face pulls the endpoints
+//! alike from the free water in front and the unknown behind).
 
 use super::grid::OccupancyGrid;
 use crate::frames::PoseNed;
@@ -37,7 +39,7 @@ pub(crate) fn normal_equations(
     };
     for &[bx, by] in points_body {
         let (x, y) = (pose.x_m + c * bx - s * by, pose.y_m + s * bx + c * by);
-        let Some((m, [gx, gy])) = grid.interpolate(x, y) else {
+        let Some((m, [gx, gy])) = grid.interpolate_occupied(x, y) else {
             continue;
         };
         // ∂S/∂ψ for S = R(ψ)·b + t.

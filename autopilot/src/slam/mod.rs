@@ -3,7 +3,9 @@
 //! the Basin-relative frame is where SLAM starts).
 //!
 //! Each revolution is matched coarse-to-fine ([`SlamConfig::levels`] grids, each half the
-//! resolution of the previous) by Gauss–Newton on Σ(1 − M(Sᵢ(ξ)))² ([`matcher`]); along
+//! resolution of the previous) by Gauss–Newton on Σ(1 − M(Sᵢ(ξ)))² ([`matcher`]; M reads free
+//! cells as unknown, [`OccupancyGrid::interpolate_occupied`], so walls pull alike from both
+//! sides); along
 //! directions the scan's surfaces do not constrain (one straight wall in range: the position
 //! along it), found from the scan's own normals ([`degeneracy`]), the step is zero, so the pose
 //! stays at the prediction (the odometry hint, else the last motion repeated); only the points
