@@ -61,6 +61,9 @@ pub struct SitlConfig {
     /// While set, every lidar beam comes back without a return (a blinded or failed lidar:
     /// the revolutions keep coming, empty). Testing the SLAM failsafe.
     pub lidar_blind: Option<std::sync::Arc<AtomicBool>>,
+    /// While set, no ODOMETRY goes out (the external positioning drops out). Testing the
+    /// pose-lost failsafe.
+    pub pose_paused: Option<std::sync::Arc<AtomicBool>>,
 }
 
 /// Why SITL could not start or stopped.
@@ -274,7 +277,12 @@ impl Sitl {
             emulator.transmit(&mut out);
             self.lidar_port.write_all(&out).map_err(io("lidar write"))?;
 
-            if let (Some(s), Some(to)) = (&self.pose_socket, self.cfg.pose_to) {
+            let paused = self
+                .cfg
+                .pose_paused
+                .as_ref()
+                .is_some_and(|p| p.load(Ordering::Relaxed));
+            if let (Some(s), Some(to), false) = (&self.pose_socket, self.cfg.pose_to, paused) {
                 if sim_s >= next_pose {
                     next_pose = sim_s + pose_period;
                     let bytes = frame::encode(&odometry(now, pose), 200, 197, seq);

@@ -43,6 +43,8 @@ pub struct RigOptions {
     pub slam: bool,
     /// While set, the simulator's lidar returns no beam (see `SitlConfig::lidar_blind`).
     pub lidar_blind: Option<Arc<AtomicBool>>,
+    /// While set, the simulator sends no ODOMETRY (see `SitlConfig::pose_paused`).
+    pub pose_paused: Option<Arc<AtomicBool>>,
 }
 
 /// A running simulator and daemon with a ground station.
@@ -121,6 +123,7 @@ impl Rig {
             speedup,
             electrics: opts.electrics,
             lidar_blind: opts.lidar_blind.clone(),
+            pose_paused: opts.pose_paused.clone(),
         };
         let stop = Arc::new(AtomicBool::new(false));
         let s = stop.clone();
@@ -245,6 +248,19 @@ pub fn last_custom_mode(gs: &GroundStation) -> Option<u32> {
         Some(MavMessage::HEARTBEAT(h)) => Some(h.custom_mode),
         _ => None,
     })
+}
+
+/// The VFR_HUD throttles [%] heard from `since` on.
+#[must_use]
+pub fn throttles_since(gs: &GroundStation, since: std::time::Instant) -> Vec<u16> {
+    gs.log
+        .iter()
+        .filter(|r| r.at >= since)
+        .filter_map(|r| match &r.frame.message {
+            Some(MavMessage::VFR_HUD(v)) => Some(v.throttle),
+            _ => None,
+        })
+        .collect()
 }
 
 /// The last LOCAL_POSITION_NED heard (north, east) [m].

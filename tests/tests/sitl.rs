@@ -273,6 +273,7 @@ fn simulator_gone_means_pose_lost_and_boat_link_lost_and_the_daemon_holds() {
     rig.stop.store(true, Ordering::Relaxed);
     rig.sim.take().unwrap().join().unwrap();
     rig.wait_text("Pose: no measurement for 1 s", Duration::from_secs(4));
+    rig.wait_text("Failsafe: pose lost; holding", Duration::from_secs(1));
     rig.wait_text("Boat link: lost", Duration::from_secs(6));
     rig.gs.pump(Duration::from_millis(1500));
     let texts = rig.gs.texts();

@@ -5,8 +5,9 @@
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use autopilot::frames::PoseNed;
-use mav_dialect::saucer::*;
-use saucer_tests::sitl::{last_custom_mode, last_position, under_way_to, Rig, RigOptions};
+use saucer_tests::sitl::{
+    last_custom_mode, last_position, throttles_since, under_way_to, Rig, RigOptions,
+};
 use sim::World;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -72,19 +73,6 @@ fn with_slam_and_no_ground_truth_the_daemon_arms_and_completes_a_guided_go_to() 
     assert_eq!(s.contacts, 0, "no hull contact");
 }
 
-/// VFR_HUD throttles [%] received from `since` on.
-fn throttles_since(rig: &Rig, since: Instant) -> Vec<u16> {
-    rig.gs
-        .log
-        .iter()
-        .filter(|r| r.at >= since)
-        .filter_map(|r| match &r.frame.message {
-            Some(MavMessage::VFR_HUD(v)) => Some(v.throttle),
-            _ => None,
-        })
-        .collect()
-}
-
 #[test]
 fn a_blinded_lidar_means_slam_lost_track_and_the_daemon_stops_and_holds() {
     let blind = Arc::new(AtomicBool::new(false));
@@ -109,10 +97,11 @@ fn a_blinded_lidar_means_slam_lost_track_and_the_daemon_stops_and_holds() {
         .unwrap();
     eprintln!("{line} ({lost_after_s:.2} s after blinding)");
     assert!(line.contains("too_few_beams"), "{line}");
-    // 1 s without a trusted revolution (SlamTracker::LOST_AFTER_S), seen within one
-    // revolution (0.18 s) and the queues on a busy machine: 1.0-2.0 s.
+    // 1 s without a trusted revolution (SlamTracker::LOST_AFTER_S) after the last one (up to
+    // a revolution, 0.18 s, before the blinding), checked every control cycle: 0.8-2.0 s
+    // after the blinding on a busy machine.
     assert!(
-        (1.0..2.0).contains(&lost_after_s),
+        (0.8..2.0).contains(&lost_after_s),
         "lost {lost_after_s:.2} s after blinding"
     );
     assert_eq!(
@@ -121,7 +110,7 @@ fn a_blinded_lidar_means_slam_lost_track_and_the_daemon_stops_and_holds() {
         "Hold after SLAM lost track"
     );
     // Stopped: from 0.3 s after the failsafe no thrust at all while blind (VFR_HUD, 4 Hz).
-    let blind_throttle = throttles_since(&rig, failsafe + Duration::from_millis(300));
+    let blind_throttle = throttles_since(&rig.gs, failsafe + Duration::from_millis(300));
     assert!(blind_throttle.len() >= 6, "{blind_throttle:?}");
     assert!(blind_throttle.iter().all(|t| *t == 0), "{blind_throttle:?}");
     // The lidar sees again: SLAM has track again, the boat stays in Hold (no resumed go-to).
@@ -132,7 +121,7 @@ fn a_blinded_lidar_means_slam_lost_track_and_the_daemon_stops_and_holds() {
     assert_eq!(last_custom_mode(&rig.gs), Some(HOLD), "still holding");
     // Thrust comes back for station keeping at the rate limits, not in a burst: no VFR_HUD
     // above 50 % of full thrust after the lidar returned.
-    let after = throttles_since(&rig, seen);
+    let after = throttles_since(&rig.gs, seen);
     eprintln!("throttle while blind {blind_throttle:?}, after {after:?} %");
     assert!(after.iter().all(|t| *t <= 50), "{after:?}");
     let s = rig.stop();

@@ -5,7 +5,9 @@
 //! Pure: the daemon passes the time, the sensor data and the pose measurements in and sends the
 //! thruster command [`PilotVehicle::step`] returns. Safety rules that live here:
 //! - disarmed, or without a fresh pose, the command is neutral (zero thrust, angles kept);
-//! - a pose older than [`PilotVehicle::POSE_TIMEOUT_S`] stops the thrusters and says so once;
+//! - a pose older than [`PilotVehicle::POSE_TIMEOUT_S`] stops the thrusters and says so once,
+//!   and an armed boat under way switches to Hold (`Failsafe: pose lost; holding`), so when the
+//!   pose returns it holds where it is instead of resuming its task;
 //! - with SLAM as the pose source ([`PilotVehicle::set_pose_source`]), external pose messages
 //!   are ignored, and SLAM losing track (no trusted revolution for 1 s, diverged or blind) is a
 //!   failsafe: an armed boat under way switches to Hold and says so (`Failsafe: SLAM lost
@@ -316,6 +318,10 @@ impl PilotVehicle {
                 WARNING,
                 "Pose: no measurement for 1 s; thrusters stopped until it returns",
             );
+            if self.mode != Mode::Hold {
+                self.run(Mode::Hold, Vec::new());
+                self.text(CRITICAL, "Failsafe: pose lost; holding");
+            }
         }
         if self.armed && fresh {
             self.last_command = out.command;
@@ -723,12 +729,21 @@ mod tests {
                 assert_eq!(c.thrust_n, [0.0; 3], "t = {t} s");
             }
         }
-        let lost: Vec<_> = texts(&mut v)
+        let said = texts(&mut v);
+        assert_eq!(
+            said.iter()
+                .filter(|t| *t == "Failsafe: pose lost; holding")
+                .count(),
+            1,
+            "{said:?}"
+        );
+        let lost: Vec<_> = said
             .into_iter()
             .filter(|t| t.starts_with("Pose:"))
             .collect();
         assert_eq!(lost.len(), 1, "{lost:?}");
         assert!(!v.state().pose_valid);
+        assert_eq!(v.state().mode, Mode::Hold, "the go-to is not resumed");
     }
 
     #[test]

@@ -893,12 +893,14 @@ fn drain_links(
                 vehicle.note(if healthy { 6 } else { 4 }, &text);
                 // Failsafe: without the boat link nothing we command arrives; stop asking
                 // for motion, so the boat does not lurch when the link returns.
+                // Said even when already holding (the pose, which comes over the same
+                // cable on a boat with external positioning, may have been lost first).
                 if !healthy && vehicle.armed() {
                     use autopilot::gcs::{Mode, Vehicle as _, VehicleCommand};
                     if vehicle.state().mode != Mode::Hold {
                         let _ = vehicle.command(VehicleCommand::SetMode(Mode::Hold));
-                        vehicle.note(2, "Failsafe: boat link lost; holding");
                     }
+                    vehicle.note(2, "Failsafe: boat link lost; holding");
                 }
             }
         }

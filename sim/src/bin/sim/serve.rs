@@ -70,6 +70,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         speedup: 1.0,
         electrics: args.battery.electrics()?,
         lidar_blind: None,
+        pose_paused: None,
     })?;
     for e in &sitl.endpoints {
         println!("{e}");

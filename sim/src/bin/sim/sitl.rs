@@ -172,6 +172,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         speedup: args.speedup,
         electrics: args.battery.electrics()?,
         lidar_blind: None,
+        pose_paused: None,
     })?;
     for e in &sitl.endpoints {
         println!("sim sitl: {e}");
