@@ -137,7 +137,7 @@ fn envelope(
             continue;
         }
         let ui = u as i64;
-        if gu == 0 && gi == 0 && si + 1 == ui {
+        if (gu | gi) == 0 && si + 1 == ui {
             // A run of obstacles: the top's region ends at its own column (it holds 0 there,
             // u holds 1), and u is the lowest from its own column on.
             q += 1;
@@ -151,21 +151,29 @@ fn envelope(
             let (a, b) = (ti - si, ti - ui);
             a * a + gi > b * b + gu
         };
-        // Drop the parabolas u is below over their whole remaining interval.
-        while q > 0 && below(si, ti, gi) {
+        // Drop the parabolas u is below over their whole remaining interval; at the bottom of
+        // the stack (t[0] = 0) u wins from the first column on.
+        let mut wins = false;
+        while below(si, ti, gi) {
+            if q == 0 {
+                wins = true;
+                break;
+            }
             q -= 1;
             si = i64::from(s[q]);
             ti = i64::from(t[q]);
             gi = g2[si as usize];
         }
-        if below(si, ti, gi) {
-            // q == 0 and u wins from the first column on.
+        if wins {
             s[0] = u as u32;
             (si, gi) = (ui, gu);
             continue;
         }
-        // First column from which u is below the top (floor division).
-        let w = 1 + (ui * ui - si * si + gu - gi).div_euclid(2 * (ui - si));
+        // First column from which u is below the top: floor(n / d). u is not below the top at
+        // ti ≥ 0, i.e. ti·d ≤ n, so n ≥ 0 and the floor is the unsigned quotient.
+        let (n, d) = (ui * ui - si * si + gu - gi, 2 * (ui - si));
+        debug_assert!(n >= 0 && d > 0);
+        let w = 1 + (n as u64 / d as u64) as i64;
         if w < m as i64 {
             q += 1;
             s[q] = u as u32;
