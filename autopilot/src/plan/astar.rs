@@ -13,8 +13,11 @@
 //!
 //! All buffers live in [`GridAstar`] and are reused: a query neither clears arrays nor allocates
 //! once the buffers have grown to the grid. A grid searched many times is loaded once with
-//! [`GridAstar::prepare`] and searched with [`GridAstar::search_prepared`].
+//! [`GridAstar::prepare`] and searched with [`GridAstar::search_prepared`]: jump point search
+//! ([`super::jps`]) when every passable cell weighs the same, otherwise a bidirectional A*
+//! ([`super::bidir`]); both are exact, and tested against the one-sided search here.
 
+use super::bidir::Bidir;
 use super::heap::{self, QuadHeap};
 
 /// √2, the diagonal step in cells.
@@ -133,30 +136,34 @@ pub(super) struct Visit {
 ///   between queries and no generation stamps are needed.
 #[derive(Debug, Clone, Default)]
 pub struct GridAstar {
-    rows: usize,
+    pub(super) rows: usize,
     cols: usize,
     /// Padded row length (cols + 2).
     pub(super) stride: usize,
     /// Padded weights (∞ = blocked).
     pub(super) w: Vec<f64>,
     /// Padded allowed-move masks (bit k = move k of [`MOVES`]).
-    moves: Vec<u8>,
+    pub(super) moves: Vec<u8>,
+    /// Padded passability (1 = finite weight), from which the move masks are made.
+    open: Vec<u8>,
     /// All finite weights are this one value (plain passable grids): searched by jump point
     /// search ([`super::jps`]), no weight reads needed.
     uniform: Option<f64>,
     /// Heuristic scale of the prepared weights.
-    h_scale: f64,
+    pub(super) h_scale: f64,
     /// Padded cell → visit slot of the current query (valid when the visit names the cell).
     pub(super) slot: Vec<u32>,
     pub(super) visits: Vec<Visit>,
     pub(super) heap: QuadHeap,
-    path: Vec<usize>,
+    /// The bidirectional search's open lists and reverse records.
+    pub(super) bidir: Bidir,
+    pub(super) path: Vec<usize>,
     /// Jump point search: the directions to search from the current jump point.
     pub(super) dirs: Vec<(isize, isize)>,
 }
 
 /// The 8 moves: (d_row, d_col, step length in cells); orthogonal moves first.
-const MOVES: [(isize, isize, f64); 8] = [
+pub(super) const MOVES: [(isize, isize, f64); 8] = [
     (-1, 0, 1.0),
     (1, 0, 1.0),
     (0, -1, 1.0),
@@ -190,8 +197,12 @@ impl GridAstar {
         self.w.resize(n, f64::INFINITY);
         self.moves.clear();
         self.moves.resize(n, 0);
+        self.open.clear();
+        self.open.resize(n, 0);
         self.slot.clear();
         self.slot.resize(n, u32::MAX);
+        self.bidir.slot.clear();
+        self.bidir.slot.resize(n, u32::MAX);
         self.visits.clear();
         self.visits.reserve(rows * cols);
         self.uniform = None;
@@ -219,50 +230,66 @@ impl GridAstar {
     /// benchmark, one cost map) is loaded once.
     pub fn prepare<W: CellWeight>(&mut self, weight: &W) {
         let (cols, stride) = (self.cols, self.stride);
-        let mut first = None;
-        let mut uniform = true;
-        for r in 0..self.rows {
-            let row = &mut self.w[(r + 1) * stride + 1..(r + 1) * stride + 1 + cols];
-            weight.weights_into(r * cols, row);
-            for cell in row.iter_mut() {
+        // The smallest and largest finite weight: equal when the grid is uniform.
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for r in 1..=self.rows {
+            let cells = r * stride + 1..r * stride + 1 + cols;
+            let row = &mut self.w[cells.clone()];
+            weight.weights_into((r - 1) * cols, row);
+            for (cell, open) in row.iter_mut().zip(&mut self.open[cells]) {
                 // NaN or non-positive weights would break the search: treat them as blocked.
                 let w = if *cell > 0.0 { *cell } else { f64::INFINITY };
                 *cell = w;
-                if w.is_finite() {
-                    match first {
-                        None => first = Some(w),
-                        Some(f) => uniform &= f == w,
-                    }
+                let finite = w < f64::INFINITY;
+                *open = u8::from(finite);
+                if finite {
+                    lo = lo.min(w);
+                    hi = hi.max(w);
                 }
             }
         }
-        self.uniform = if uniform { first } else { None };
+        self.uniform = (lo == hi).then_some(lo);
         // The minimum of a uniform grid is its weight (exact, and perhaps tighter).
         self.h_scale = self
             .uniform
             .unwrap_or_else(|| weight.min_weight())
             .max(f64::MIN_POSITIVE);
-        let offsets = Self::offsets(stride);
-        let w = &self.w;
+        // The move masks from the passability bytes of three padded rows at a time (bit k is
+        // move k of MOVES; a diagonal needs both orthogonal neighbours open: no corner cutting).
+        let open = &self.open;
         for r in 1..=self.rows {
-            for p in r * stride + 1..r * stride + 1 + cols {
-                let open = |k: usize| w[p.wrapping_add_signed(offsets[k])].is_finite();
-                let mut m = 0u8;
-                if w[p].is_finite() {
-                    for k in 0..4 {
-                        m |= u8::from(open(k)) << k;
-                    }
-                    for (j, &(a, b)) in CORNERS.iter().enumerate() {
-                        let ok = m & (1 << a) != 0 && m & (1 << b) != 0 && open(4 + j);
-                        m |= u8::from(ok) << (4 + j);
-                    }
-                }
-                self.moves[p] = m;
+            let (Some(up), Some(mid), Some(down)) = (
+                open.get((r - 1) * stride..r * stride),
+                open.get(r * stride..(r + 1) * stride),
+                open.get((r + 1) * stride..(r + 2) * stride),
+            ) else {
+                continue;
+            };
+            // Equal-length shifted views (left, centre, right) let the loop run without bounds
+            // checks, vectorised.
+            fn v(row: &[u8], k: usize, cols: usize) -> &[u8] {
+                &row[k..k + cols]
+            }
+            let (ul, uc, ur) = (v(up, 0, cols), v(up, 1, cols), v(up, 2, cols));
+            let (ml, mc, mr) = (v(mid, 0, cols), v(mid, 1, cols), v(mid, 2, cols));
+            let (dl, dc, dr) = (v(down, 0, cols), v(down, 1, cols), v(down, 2, cols));
+            let out = &mut self.moves[r * stride + 1..r * stride + 1 + cols];
+            for i in 0..cols {
+                let (n, s, w, e) = (uc[i], dc[i], ml[i], mr[i]);
+                let m = n
+                    | s << 1
+                    | w << 2
+                    | e << 3
+                    | (n & w & ul[i]) << 4
+                    | (n & e & ur[i]) << 5
+                    | (s & w & dl[i]) << 6
+                    | (s & e & dr[i]) << 7;
+                out[i] = m * mc[i];
             }
         }
     }
 
-    fn offsets(stride: usize) -> [isize; 8] {
+    pub(super) fn offsets(stride: usize) -> [isize; 8] {
         let s = stride as isize;
         MOVES.map(|(dr, dc, _)| dr * s + dc)
     }
@@ -410,11 +437,10 @@ impl GridAstar {
         if !self.w[pg].is_finite() {
             return Err(SearchError::GoalBlocked(goal));
         }
-        let found = match self.uniform {
-            Some(u) => self.run_jps(ps, pg, u),
-            None => self.run::<false>(ps, pg, 0.0),
+        let Some(u) = self.uniform else {
+            return self.run_bidir(ps, pg).ok_or(SearchError::Unreachable);
         };
-        match found {
+        match self.run_jps(ps, pg, u) {
             Some((goal_slot, stats)) => {
                 self.build_path(goal_slot);
                 Ok(stats)
@@ -435,8 +461,9 @@ impl GridAstar {
         self.run::<true>(ps, pg, u).map(|(_, st)| st.cost)
     }
 
-    /// The search loop; `UNIFORM`: every passable cell weighs `w_uniform`.
-    #[inline]
+    /// The one-sided search loop on the prepared grid (the oracle the bidirectional search and
+    /// jump point search are tested against); `UNIFORM`: every passable cell weighs `w_uniform`.
+    #[cfg(test)]
     fn run<const UNIFORM: bool>(
         &mut self,
         ps: usize,
@@ -643,6 +670,13 @@ mod tests {
                     (Ok(a), Ok(b)) => {
                         assert!((a.cost - b.cost).abs() < 1e-9, "case {case}: {a:?} {b:?}");
                         for p in [lazy.path(), loaded.path()] {
+                            assert_eq!((p.first(), p.last()), (Some(&s), Some(&g)), "case {case}");
+                            let adjacent = |e: &[usize]| {
+                                let (r0, c0, r1, c1) =
+                                    (e[0] / cols, e[0] % cols, e[1] / cols, e[1] % cols);
+                                e[0] != e[1] && r0.abs_diff(r1) <= 1 && c0.abs_diff(c1) <= 1
+                            };
+                            assert!(p.windows(2).all(adjacent), "case {case}: {p:?}");
                             let c: f64 = p
                                 .windows(2)
                                 .map(|e| {
@@ -660,6 +694,58 @@ mod tests {
                         }
                     }
                     (a, b) => assert_eq!(a.map(|x| x.cost), b.map(|x| x.cost), "case {case}"),
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn bidirectional_search_is_optimal_on_cost_map_like_grids() {
+        // Larger grids with walls and smoothly varying weights (≥ 1, like eq. 5.6 near walls):
+        // the bidirectional search on the prepared grid and the one-sided search agree on the
+        // optimal cost (tolerance 1e-9 cells) for far and near queries.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let (rows, cols) = (70, 90);
+        for case in 0..12 {
+            let walls: Vec<(usize, usize, usize)> = (0..14)
+                .map(|_| {
+                    (
+                        rng.random_range(0..rows),
+                        rng.random_range(0..cols),
+                        rng.random_range(1..9),
+                    )
+                })
+                .collect();
+            let phase = rng.random_range(0.0..6.0);
+            let w: Vec<f64> = (0..rows * cols)
+                .map(|i| {
+                    let (r, c) = (i / cols, i % cols);
+                    let wall = walls.iter().any(|&(wr, wc, len)| {
+                        (r == wr && c >= wc && c < wc + 4 * len)
+                            || (c == wc && r >= wr && r < wr + 3 * len)
+                    });
+                    if wall {
+                        f64::INFINITY
+                    } else {
+                        2.0 + ((r as f64) * 0.21 + phase).sin() + ((c as f64) * 0.17).cos()
+                    }
+                })
+                .collect();
+            let weights = Weights(w);
+            let mut loaded = GridAstar::new(rows, cols);
+            loaded.prepare(&weights);
+            let mut lazy = GridAstar::new(rows, cols);
+            for _ in 0..8 {
+                let (s, g) = (
+                    rng.random_range(0..rows * cols),
+                    rng.random_range(0..rows * cols),
+                );
+                let a = lazy.search(&weights, s, g).map(|x| x.cost);
+                let b = loaded.search_prepared(s, g).map(|x| x.cost);
+                match (a, b) {
+                    (Ok(a), Ok(b)) => assert!((a - b).abs() < 1e-9, "case {case}: {a} vs {b}"),
+                    (a, b) => assert_eq!(a, b, "case {case}"),
                 }
             }
         }

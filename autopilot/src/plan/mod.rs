@@ -1,6 +1,8 @@
 //! Path planning over the cost map (thesis sec. 5.3.5).
 //!
-//! - [`astar`]: the optimal 8-connected A* core on flat arrays (also the Moving AI runner's).
+//! - [`astar`]: the optimal 8-connected A* core on flat arrays (also the Moving AI runner's);
+//!   on a loaded weighted grid it searches from both ends (`bidir`, with the decrease-key
+//!   heap [`indexed`]).
 //! - [`Planner`]: plans on a [`crate::map::CostMap`] from the vessel pose to a goal point and
 //!   returns a [`Path`] of NED points (shortcut, then re-discretised at a fixed spacing).
 //! - [`HybridPlanner`]: heading-aware Hybrid A* on (x, y, ψ) with a minimum turning radius and a
@@ -19,11 +21,13 @@
 //! ```
 
 pub mod astar;
+mod bidir;
 mod clear;
 pub mod dubins;
 mod grid;
 pub mod heap;
 mod hybrid;
+pub mod indexed;
 mod jps;
 mod path;
 pub mod scen;

@@ -1,0 +1,193 @@
+//! Bidirectional A* on the prepared weighted grid: the exact search behind the cost-map planner.
+//!
+//! On the thesis cost map (eq. 5.6) the octile heuristic scaled by the smallest weight is weak
+//! (on the bundled harbour it is about 55 % of the true cost), so a one-sided A* towards a far
+//! goal closes most of the water. Two searches, one from each end, each close about the cells
+//! nearer (in reduced cost) than half the path, which on open water is far fewer.
+//!
+//! Both searches run on reduced costs with the average potentials of Ikeda et al. (1994), as in
+//! Goldberg and Harrelson (2005): with π_t and π_s the consistent heuristics towards the goal and
+//! towards the start, the forward search uses p_f = (π_t − π_s)/2 and the reverse search
+//! p_r = −p_f. Both are consistent (the edge costs are symmetric), so each side is Dijkstra's
+//! algorithm on non-negative reduced costs, and the classical stopping rule holds: with μ the
+//! cheapest start–goal connection seen so far (updated whenever a side labels a cell the other
+//! side has labelled), once `top_f + top_r ≥ μ` (the two open lists' smallest keys g + p) no
+//! cheaper connection exists. The side with the smaller top key expands next.
+//!
+//! A cell's record keeps its cost when closed (the other side needs it for μ): closed is the
+//! top bit of the parent slot.
+
+use super::astar::{relax, GridAstar, SearchStats, Visit, SQRT_2};
+use super::indexed::IndexedHeap;
+
+/// Marks a closed visit (top bit of [`Visit::parent`]).
+const CLOSED: u32 = 1 << 31;
+
+/// The bidirectional search's own buffers: both open lists and the reverse side's records
+/// (the forward side's records are those of [`GridAstar`]).
+#[derive(Debug, Clone, Default)]
+pub(super) struct Bidir {
+    pub(super) slot: Vec<u32>,
+    pub(super) visits: Vec<Visit>,
+    pub(super) heap: IndexedHeap,
+    pub(super) heap_fwd: IndexedHeap,
+}
+
+/// One side's buffers, borrowed for a step.
+struct Side<'a> {
+    slot: &'a mut [u32],
+    visits: &'a mut Vec<Visit>,
+    heap: &'a mut IndexedHeap,
+}
+
+impl Side<'_> {
+    /// The cost this side has recorded for padded cell `p`, if any.
+    #[inline]
+    fn label(&self, p: usize) -> Option<f64> {
+        let s = *self.slot.get(p)? as usize;
+        self.visits
+            .get(s)
+            .filter(|v| v.cell as usize == p)
+            .map(|v| v.g)
+    }
+
+    fn start(&mut self, p: usize, key: f64) {
+        self.heap.clear();
+        self.visits.clear();
+        self.visits.push(Visit {
+            g: 0.0,
+            cell: p as u32,
+            parent: 0,
+        });
+        self.slot[p] = 0;
+        self.heap.push_or_decrease(key, 0);
+    }
+
+    /// The cells from this side's origin to padded cell `p` (origin first, unpadded by `f`).
+    fn chain(&self, p: usize, out: &mut Vec<usize>, f: impl Fn(usize) -> usize) {
+        let first = out.len();
+        let Some(mut s) = self
+            .slot
+            .get(p)
+            .map(|&s| s as usize)
+            .filter(|&s| self.visits.get(s).is_some_and(|v| v.cell as usize == p))
+        else {
+            return;
+        };
+        // Parent links strictly decrease the cost, so the walk ends at slot 0; the bound is a
+        // guard against a corrupted record, never reached.
+        for _ in 0..self.visits.len() {
+            let v = self.visits[s];
+            out.push(f(v.cell as usize));
+            if s == 0 {
+                break;
+            }
+            s = (v.parent & !CLOSED) as usize;
+        }
+        out[first..].reverse();
+    }
+}
+
+impl GridAstar {
+    /// The search on the prepared weights from padded `ps` to padded `pg` (both passable);
+    /// on success the path is in `self.path`.
+    pub(super) fn run_bidir(&mut self, ps: usize, pg: usize) -> Option<SearchStats> {
+        let h_scale = self.h_scale;
+        let stride = self.stride;
+        let offsets = Self::offsets(stride);
+        let steps: [f64; 8] = super::astar::MOVES.map(|(_, _, s)| s);
+        let deltas: [(f64, f64); 8] = super::astar::MOVES.map(|(dr, dc, _)| (dr as f64, dc as f64));
+        let rc = |p: usize| ((p / stride) as f64, (p % stride) as f64);
+        let octile = |(r, c): (f64, f64), (gr, gc): (f64, f64)| {
+            let (dr, dc) = ((r - gr).abs(), (c - gc).abs());
+            let (lo, hi) = if dr < dc { (dr, dc) } else { (dc, dr) };
+            (hi + (SQRT_2 - 1.0) * lo) * h_scale
+        };
+        let (s_rc, g_rc) = (rc(ps), rc(pg));
+        // p_f(v) = (π_t(v) − π_s(v)) / 2 and p_r = −p_f.
+        let p_f = |at: (f64, f64)| 0.5 * (octile(at, g_rc) - octile(at, s_rc));
+        let Self {
+            w,
+            moves,
+            slot,
+            visits,
+            bidir,
+            path,
+            ..
+        } = self;
+        let mut fwd = Side {
+            slot,
+            visits,
+            heap: &mut bidir.heap_fwd,
+        };
+        let mut rev = Side {
+            slot: &mut bidir.slot,
+            visits: &mut bidir.visits,
+            heap: &mut bidir.heap,
+        };
+        fwd.start(ps, p_f(s_rc));
+        rev.start(pg, -p_f(g_rc));
+        let mut mu = if ps == pg { 0.0 } else { f64::INFINITY };
+        let mut meet = ps;
+        let mut expanded = 0usize;
+        loop {
+            let (tf, tr) = (fwd.heap.top(), rev.heap.top());
+            if tf + tr >= mu {
+                break;
+            }
+            let forward = tf <= tr;
+            let (own, other, sign) = if forward {
+                (&mut fwd, &rev, 1.0)
+            } else {
+                (&mut rev, &fwd, -1.0)
+            };
+            let Some(cur_slot) = own.heap.pop() else {
+                break;
+            };
+            let cur_slot = cur_slot as usize;
+            let Visit { g, cell, parent } = own.visits[cur_slot];
+            if parent & CLOSED != 0 {
+                continue;
+            }
+            own.visits[cur_slot].parent |= CLOSED;
+            expanded += 1;
+            let cur = cell as usize;
+            let (r, c) = rc(cur);
+            let half_w = 0.5 * w[cur];
+            let mut m = moves[cur];
+            while m != 0 {
+                let k = m.trailing_zeros() as usize;
+                m &= m - 1;
+                let nb = cur.wrapping_add_signed(offsets[k]);
+                let g_nb = g + steps[k] * (half_w + 0.5 * w[nb]);
+                let Some(target) = relax(own.visits, own.slot, nb, g_nb, cur_slot) else {
+                    continue;
+                };
+                own.heap.push_or_decrease(
+                    g_nb + sign * p_f((r + deltas[k].0, c + deltas[k].1)),
+                    target as u32,
+                );
+                if let Some(g_other) = other.label(nb) {
+                    if g_nb + g_other < mu {
+                        mu = g_nb + g_other;
+                        meet = nb;
+                    }
+                }
+            }
+        }
+        if !mu.is_finite() {
+            return None;
+        }
+        let unpad = |p: usize| (p / stride - 1) * (stride - 2) + p % stride - 1;
+        path.clear();
+        fwd.chain(meet, path, unpad);
+        let split = path.len();
+        rev.chain(meet, path, unpad);
+        // The reverse chain runs goal → meet: reverse it and drop its copy of the meeting cell.
+        path[split..].reverse();
+        if split < path.len() {
+            path.remove(split);
+        }
+        Some(SearchStats { cost: mu, expanded })
+    }
+}
