@@ -250,6 +250,17 @@ pub fn last_custom_mode(gs: &GroundStation) -> Option<u32> {
     })
 }
 
+/// The last NAMED_VALUE_INT `name` heard.
+#[must_use]
+pub fn last_named_int(gs: &GroundStation, name: &str) -> Option<i32> {
+    gs.log.iter().rev().find_map(|r| match &r.frame.message {
+        Some(MavMessage::NAMED_VALUE_INT(v)) if v.name.to_str().unwrap_or("") == name => {
+            Some(v.value)
+        }
+        _ => None,
+    })
+}
+
 /// The VFR_HUD throttles [%] heard from `since` on.
 #[must_use]
 pub fn throttles_since(gs: &GroundStation, since: std::time::Instant) -> Vec<u16> {

@@ -6,7 +6,7 @@
 
 use autopilot::frames::PoseNed;
 use saucer_tests::sitl::{
-    last_custom_mode, last_position, throttles_since, under_way_to, Rig, RigOptions,
+    last_custom_mode, last_named_int, last_position, throttles_since, under_way_to, Rig, RigOptions,
 };
 use sim::World;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -47,7 +47,15 @@ fn with_slam_and_no_ground_truth_the_daemon_arms_and_completes_a_guided_go_to() 
     let goal = (3.5, 3.2);
     under_way_to(&mut rig, goal.0, goal.1);
     rig.wait_text("Guided: done, holding", Duration::from_secs(40));
-    rig.gs.pump(Duration::from_millis(500));
+    rig.gs.pump(Duration::from_millis(1200));
+    // NAMED_VALUE_INT (1 Hz): SLAM is the source and tracking; some revolutions in all.
+    assert_eq!(last_named_int(&rig.gs, "POSE_SRC"), Some(1));
+    assert_eq!(last_named_int(&rig.gs, "SLAM_STATE"), Some(1));
+    let revs = last_named_int(&rig.gs, "SLAM_REVS").unwrap();
+    let untrusted = last_named_int(&rig.gs, "SLAM_UNTR").unwrap();
+    eprintln!("SLAM revolutions {revs}, untrusted {untrusted}");
+    // 5.5 revolutions a second for more than 10 s.
+    assert!(revs > 50, "{revs}");
     let estimate = last_position(&rig.gs).unwrap();
     let texts = rig.gs.texts();
     assert!(
@@ -109,6 +117,7 @@ fn a_blinded_lidar_means_slam_lost_track_and_the_daemon_stops_and_holds() {
         Some(HOLD),
         "Hold after SLAM lost track"
     );
+    assert_eq!(last_named_int(&rig.gs, "SLAM_STATE"), Some(2), "lost");
     // Stopped: from 0.3 s after the failsafe no thrust at all while blind (VFR_HUD, 4 Hz).
     let blind_throttle = throttles_since(&rig.gs, failsafe + Duration::from_millis(300));
     assert!(blind_throttle.len() >= 6, "{blind_throttle:?}");
@@ -119,6 +128,11 @@ fn a_blinded_lidar_means_slam_lost_track_and_the_daemon_stops_and_holds() {
     rig.wait_text("SLAM: tracking again", Duration::from_secs(4));
     rig.gs.pump(Duration::from_secs(3));
     assert_eq!(last_custom_mode(&rig.gs), Some(HOLD), "still holding");
+    assert_eq!(
+        last_named_int(&rig.gs, "SLAM_STATE"),
+        Some(1),
+        "tracking again"
+    );
     // Thrust comes back for station keeping at the rate limits, not in a burst: no VFR_HUD
     // above 50 % of full thrust after the lidar returned.
     let after = throttles_since(&rig.gs, seen);

@@ -198,6 +198,8 @@ pub struct LinkStats {
     pub cycle: super::cycle::CycleReport,
     /// Queue and socket drops, counted by the shell.
     pub queues: super::health::QueueDrops,
+    /// The pose source's state, set by the shell every control cycle.
+    pub pose: super::pose_health::PoseHealth,
 }
 
 /// What the core needs from the rest of the daemon on each call.

@@ -43,6 +43,7 @@ pub mod health;
 mod mission_link;
 pub mod modes;
 pub mod params;
+pub mod pose_health;
 pub mod pose_in;
 pub mod raw;
 mod requests;

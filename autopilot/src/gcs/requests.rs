@@ -336,6 +336,9 @@ impl Gcs {
                 for m in super::health::named_ints(&st.cycle, &st.decode, &st.queues, now) {
                     self.send(m);
                 }
+                for m in super::pose_health::named_pose_ints(&st.pose, now) {
+                    self.send(m);
+                }
             }
             id::ATTITUDE => self.send(tm::attitude(s, now)),
             id::MAP_PATH => self.send(tm::map_path(s, now)),

@@ -171,6 +171,25 @@ impl PilotVehicle {
         self.external_ignored
     }
 
+    /// The pose source's numbers for telemetry (NAMED_VALUE_INT `POSE_SRC`, `SLAM_STATE`, ...).
+    #[must_use]
+    pub fn pose_health(&self) -> crate::gcs::pose_health::PoseHealth {
+        use crate::gcs::pose_health::{PoseHealth, SlamState};
+        let tracker = self.slam.as_ref().and_then(OnboardSlam::tracker);
+        let counters = tracker.map(|t| t.slam().counters()).unwrap_or_default();
+        PoseHealth {
+            source: u8::from(self.slam.is_some()),
+            slam_state: match tracker {
+                None => SlamState::Off,
+                Some(t) if t.is_lost() => SlamState::Lost,
+                Some(_) => SlamState::Tracking,
+            },
+            slam_revolutions: counters.revolutions,
+            slam_untrusted: counters.failed,
+            external_ignored: self.external_ignored,
+        }
+    }
+
     /// Sets DOCK_LASTWP (a mission's final waypoint with a yaw docks at that heading).
     pub fn set_last_waypoint_dock(&mut self, on: bool) {
         self.last_waypoint_dock = on;

@@ -686,6 +686,7 @@ async fn serve(
             decode.junk_bytes += t.decoder.stats.junk_bytes;
         }
         gcs.stats.decode = decode;
+        gcs.stats.pose = vehicle.pose_health();
         gcs.stats.queues = autopilot::gcs::health::QueueDrops {
             rx_queue: rx_queue_drops.load(Ordering::Relaxed),
             rx_kernel: rx_kernel.load(Ordering::Relaxed),
