@@ -229,6 +229,7 @@ fn bad_flags_and_files_give_one_line_and_exit_2() {
     // `sim sitl` refuses bad flags before it starts anything.
     assert_one_line_error(&["sitl", "--mode", "7"], "unknown allocation mode");
     assert_one_line_error(&["sitl", "--speedup", "0"], "--speedup");
+    assert_one_line_error(&["sitl", "--pose", "gps"], "expected truth or slam");
     assert_one_line_error(
         &["sitl", "--battery", "31"],
         "--battery 31: must be between 0 and 30 V",

@@ -164,3 +164,30 @@ fn a_silent_lidar_loses_track_and_odd_input_gives_no_pose() {
     // A non-finite initial pose is refused.
     assert!(SlamTracker::new(&chart(), nan, SlamConfig::default(), Instant::ZERO).is_err());
 }
+
+#[test]
+fn a_kidnapped_boat_jumps_is_never_trusted_and_loses_track() {
+    // Tracked at p, then the revolutions come from 1.5 m east while the prediction stays at p
+    // (SLAM diverged from the truth, or the boat was moved): every match is a jump beyond
+    // SlamConfig::max_jump_m (0.5 m) or a poor one, none is trusted, lost after 1 s.
+    let p = PoseNed::new(2.0, 2.0, 0.0);
+    let mut tr = SlamTracker::new(&chart(), p, SlamConfig::default(), Instant::ZERO).unwrap();
+    let mut t = 0.0;
+    for _ in 0..5 {
+        assert!(tr.revolution(&scan_at(p, t), Some(p)).measurement.is_some());
+        t += PERIOD_S;
+    }
+    let moved = PoseNed::new(2.0, 3.5, 0.0);
+    let mut lost = None;
+    while lost.is_none() && t < 4.0 {
+        let r = tr.revolution(&scan_at(moved, t), Some(p));
+        assert_eq!(r.measurement, None, "{:?}", r.outcome.status);
+        assert!(!r.outcome.status.is_ok());
+        lost = tr.check(Instant::from_secs_f64(t));
+        t += PERIOD_S;
+    }
+    assert!(
+        matches!(lost, Some(TrackEvent::Lost { untrusted_s, last: Some(_) }) if untrusted_s > 1.0),
+        "{lost:?}"
+    );
+}
