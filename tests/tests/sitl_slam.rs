@@ -1,7 +1,8 @@
 //! End-to-end SITL with lidar SLAM as the daemon's pose source (issue 10) and its failsafe
 //! (issue 9): the simulator sends no ground truth, the daemon runs with `--pose-source slam`
 //! (POSE_SOURCE = 1) on the emulated RPLidar's revolutions, its SLAM frame placed at the start
-//! pose (`--start`). Rig in `saucer_tests::sitl`. Real time, each test 15-30 s.
+//! pose (`--start`), or switched to by PARAM_SET POSE_SOURCE = 1 at the current pose. Rig in
+//! `saucer_tests::sitl`. Real time, each test 5-30 s.
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use autopilot::frames::PoseNed;
@@ -150,4 +151,40 @@ fn a_blinded_lidar_means_slam_lost_track_and_the_daemon_stops_and_holds() {
     assert!(distance_m(truth, goal) > 3.0, "{truth:?}");
     assert_eq!(s.poses_sent, 0);
     assert_eq!(s.contacts, 0, "no hull contact");
+}
+
+#[test]
+fn switching_pose_source_by_parameter_starts_slam_at_the_current_pose() {
+    // Ground truth flows (POSE_SOURCE = 0 by default); PARAM_SET POSE_SOURCE = 1 switches to
+    // SLAM, which places its frame at the pose the daemon has (thesis 3.1.1: SLAM initialises
+    // the frame where it starts), and from then on ODOMETRY is ignored (counted). The boat
+    // starts away from the map's start (1.00, 3.20), where SLAM would start without a pose.
+    let start = PoseNed::new(2.0, 2.5, 0.0);
+    let mut rig = Rig::start("sitl-slam-switch", "basin", start);
+    rig.gs.wait_heartbeat(Duration::from_secs(5)).unwrap();
+    rig.gs.pump(Duration::from_millis(1500));
+    assert_eq!(last_named_int(&rig.gs, "POSE_SRC"), Some(0));
+    assert_eq!(rig.gs.param_set("POSE_SOURCE", 1.0).unwrap(), 1.0);
+    rig.wait_text("Pose: source is lidar SLAM", Duration::from_secs(2));
+    let started = rig.wait_text("SLAM: started at", Duration::from_secs(2));
+    eprintln!("{started}");
+    // The boat's pose, to the text's centimetre.
+    assert!(
+        started.starts_with("SLAM: started at 2.00 m N, 2.50 m E"),
+        "{started}"
+    );
+    rig.gs.pump(Duration::from_millis(2500));
+    assert_eq!(last_named_int(&rig.gs, "POSE_SRC"), Some(1));
+    assert_eq!(last_named_int(&rig.gs, "SLAM_STATE"), Some(1));
+    let ignored = last_named_int(&rig.gs, "POSE_XIGN").unwrap();
+    // ODOMETRY at 20 Hz for more than 1.5 s since the switch.
+    assert!(ignored > 30, "{ignored} external poses ignored");
+    rig.gs.arm_when_ready(Duration::from_secs(5)).unwrap();
+    assert_eq!(rig.gs.param_set("POSE_SOURCE", 0.0).unwrap(), 0.0);
+    rig.wait_text(
+        "Pose: source is external positioning",
+        Duration::from_secs(2),
+    );
+    let s = rig.stop();
+    assert!(s.poses_sent > 0);
 }
