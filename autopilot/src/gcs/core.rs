@@ -153,6 +153,13 @@ pub const PARAMS: &[ParamDef] = &[
         "critical battery: 0 warn, 1 return, 2 hold",
     ),
     ParamDef::new(
+        "PRX_STOP_DIST",
+        0.5,
+        0.0,
+        1.0,
+        "an ultrasonic reading nearer than this ahead stops the boat and replans [m]; 0 off; at most the proximity layer's 1 m, so the obstacle is in the map",
+    ),
+    ParamDef::new(
         "POSE_SOURCE",
         0.0,
         0.0,

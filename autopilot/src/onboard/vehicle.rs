@@ -190,6 +190,12 @@ impl PilotVehicle {
         }
     }
 
+    /// Sets PRX_STOP_DIST: an ultrasonic reading nearer than this [m] ahead stops the boat and
+    /// replans; 0 off (see [`crate::pilot::proximity_stop`]).
+    pub fn set_proximity_stop_distance(&mut self, distance_m: f64) {
+        self.pilot.set_proximity_stop_distance(distance_m);
+    }
+
     /// Sets DOCK_LASTWP (a mission's final waypoint with a yaw docks at that heading).
     pub fn set_last_waypoint_dock(&mut self, on: bool) {
         self.last_waypoint_dock = on;

@@ -150,6 +150,17 @@ impl Pilot {
         self.last_command = sent;
     }
 
+    /// Sets the ultrasonic stop distance [m] (see [`ProximityStop::set_stop_distance`]).
+    pub fn set_proximity_stop_distance(&mut self, distance_m: f64) {
+        self.stop.set_stop_distance(distance_m);
+    }
+
+    /// The ultrasonic stop (its parameters and trip count).
+    #[must_use]
+    pub fn proximity_stop(&self) -> &ProximityStop {
+        &self.stop
+    }
+
     /// The navigation stage (map, cost map, path).
     #[must_use]
     pub fn navigation(&self) -> &Navigation {

@@ -101,6 +101,21 @@ impl ProximityStop {
         }
     }
 
+    /// Sets the stop distance [m] (parameter `PRX_STOP_DIST`): 0 turns the stop off (readings
+    /// then only go into the map); negative or non-finite values are ignored.
+    pub fn set_stop_distance(&mut self, distance_m: f64) {
+        if distance_m.is_finite() && distance_m >= 0.0 {
+            self.params.stop_distance_m = distance_m;
+            self.params.enabled = distance_m > 0.0;
+        }
+    }
+
+    /// The parameters in force.
+    #[must_use]
+    pub fn params(&self) -> &ProximityStopParams {
+        &self.params
+    }
+
     /// Stops so far.
     #[must_use]
     pub fn trips(&self) -> u64 {
@@ -238,6 +253,30 @@ mod tests {
             StopDecision::Clear
         );
         assert_eq!(s.trips(), 1);
+    }
+
+    #[test]
+    fn the_stop_distance_parameter_moves_the_trip_point_and_zero_turns_it_off() {
+        let pose = PoseNed::new(3.0, 4.0, 0.0);
+        let t0 = Instant::from_secs_f64(10.0);
+        let bow = [reading(UltrasonicPosition::Bow, Some(0.8))];
+        let trips = |d: f64| {
+            let mut s = ProximityStop::default();
+            s.set_stop_distance(d);
+            let out = s.check(t0, pose, forward(0.3), &bow, Activity::Transit, None);
+            (
+                matches!(out, StopDecision::Tripped { .. }),
+                s.params().stop_distance_m,
+            )
+        };
+        // 0.8 m: beyond the default 0.5 m, inside 1.0 m.
+        assert_eq!(trips(0.5), (false, 0.5));
+        assert_eq!(trips(1.0), (true, 1.0));
+        let (tripped, _) = trips(0.0);
+        assert!(!tripped, "0 turns the stop off");
+        // Nonsense values keep what was there (the default).
+        assert_eq!(trips(-1.0), (false, 0.5));
+        assert_eq!(trips(f64::NAN), (false, 0.5));
     }
 
     #[test]

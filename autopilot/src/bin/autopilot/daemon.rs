@@ -627,6 +627,9 @@ async fn serve(
             ));
             vehicle
                 .set_last_waypoint_dock(gcs.params().get("DOCK_LASTWP").is_none_or(|v| v >= 0.5));
+            if let Some(d) = gcs.params().get("PRX_STOP_DIST") {
+                vehicle.set_proximity_stop_distance(d);
+            }
             let began = t0.elapsed();
             if let Some(d) = io.cycle_delay.and_then(|c| c.for_cycle(timing.cycles())) {
                 std::thread::sleep(d);
