@@ -31,6 +31,9 @@ pub(super) struct Bidir {
     pub(super) visits: Vec<Visit>,
     pub(super) heap: IndexedHeap,
     pub(super) heap_fwd: IndexedHeap,
+    /// Per side, a bit per padded cell: labelled in this query (so asking whether the other
+    /// side knows a cell reads one bit, not a record that is usually stale).
+    seen: [Vec<u64>; 2],
 }
 
 /// One side's buffers, borrowed for a step.
@@ -38,12 +41,20 @@ struct Side<'a> {
     slot: &'a mut [u32],
     visits: &'a mut Vec<Visit>,
     heap: &'a mut IndexedHeap,
+    seen: &'a mut Vec<u64>,
 }
 
 impl Side<'_> {
     /// The cost this side has recorded for padded cell `p`, if any.
     #[inline]
     fn label(&self, p: usize) -> Option<f64> {
+        if self
+            .seen
+            .get(p / 64)
+            .is_none_or(|w| w & (1 << (p % 64)) == 0)
+        {
+            return None;
+        }
         let s = *self.slot.get(p)? as usize;
         self.visits
             .get(s)
@@ -51,7 +62,37 @@ impl Side<'_> {
             .map(|v| v.g)
     }
 
-    fn start(&mut self, p: usize, key: f64) {
+    /// [`relax`] for this side: a cell not yet labelled in this query gets its record without
+    /// reading the (stale) record its slot points at.
+    #[inline]
+    fn relax(&mut self, nb: usize, g_nb: f64, parent: usize) -> Option<usize> {
+        let bit = self.seen.get(nb / 64).map(|w| w & (1 << (nb % 64)) != 0);
+        if bit == Some(false) {
+            let s = self.visits.len();
+            *self.slot.get_mut(nb)? = s as u32;
+            self.visits.push(Visit {
+                g: g_nb,
+                cell: nb as u32,
+                parent: parent as u32,
+            });
+            self.mark(nb);
+            return Some(s);
+        }
+        relax(self.visits, self.slot, nb, g_nb, parent)
+    }
+
+    /// Notes that padded cell `p` has a record.
+    #[inline]
+    fn mark(&mut self, p: usize) {
+        if let Some(w) = self.seen.get_mut(p / 64) {
+            *w |= 1 << (p % 64);
+        }
+    }
+
+    fn start(&mut self, p: usize, key: f64, cells: usize) {
+        self.seen.clear();
+        self.seen.resize(cells.div_ceil(64), 0);
+        self.mark(p);
         self.heap.clear();
         self.visits.clear();
         self.visits.push(Visit {
@@ -115,18 +156,22 @@ impl GridAstar {
             path,
             ..
         } = self;
+        let cells = w.len();
+        let [seen_fwd, seen_rev] = &mut bidir.seen;
         let mut fwd = Side {
             slot,
             visits,
             heap: &mut bidir.heap_fwd,
+            seen: seen_fwd,
         };
         let mut rev = Side {
             slot: &mut bidir.slot,
             visits: &mut bidir.visits,
             heap: &mut bidir.heap,
+            seen: seen_rev,
         };
-        fwd.start(ps, p_f(s_rc));
-        rev.start(pg, -p_f(g_rc));
+        fwd.start(ps, p_f(s_rc), cells);
+        rev.start(pg, -p_f(g_rc), cells);
         let mut mu = if ps == pg { 0.0 } else { f64::INFINITY };
         let mut meet = ps;
         let mut expanded = 0usize;
@@ -160,7 +205,7 @@ impl GridAstar {
                 m &= m - 1;
                 let nb = cur.wrapping_add_signed(offsets[k]);
                 let g_nb = g + steps[k] * (half_w + 0.5 * w[nb]);
-                let Some(target) = relax(own.visits, own.slot, nb, g_nb, cur_slot) else {
+                let Some(target) = own.relax(nb, g_nb, cur_slot) else {
                     continue;
                 };
                 own.heap.push_or_decrease(

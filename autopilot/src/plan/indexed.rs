@@ -1,10 +1,13 @@
-//! A reusable 4-ary min-heap with decrease-key: the open lists of the bidirectional search.
+//! A reusable 8-ary min-heap with decrease-key: the open lists of the bidirectional search.
 //!
 //! Each entry is an item id (a visit slot, dense from 0 in a query) with an f64 priority, and
 //! the heap knows where every item sits, so a better cost for an open cell moves its one entry
 //! up instead of adding a second one. On the thesis cost maps a one-sided lazy heap popped
 //! 1.66 entries per expanded cell; here each pop is an expansion, the heap holds only the open
 //! cells, and priorities compare as single floats.
+
+/// Children per node.
+const ARITY: usize = 8;
 
 /// Position of an item that is not in the heap.
 const ABSENT: u32 = u32::MAX;
@@ -81,7 +84,7 @@ impl IndexedHeap {
     #[inline]
     fn sift_up(&mut self, mut i: usize, e: (f64, u32)) {
         while i > 0 {
-            let p = (i - 1) / 4;
+            let p = (i - 1) / ARITY;
             let pe = self.items[p];
             if pe.0 <= e.0 {
                 break;
@@ -102,19 +105,22 @@ impl IndexedHeap {
         let n = self.items.len();
         let mut i = 0;
         loop {
-            let c0 = 4 * i + 1;
-            let best = if let Some(ch) = self.items.get(c0..c0 + 4) {
-                let (a, ia) = if ch[1].0 < ch[0].0 {
-                    (ch[1].0, 1)
-                } else {
-                    (ch[0].0, 0)
-                };
-                let (b, ib) = if ch[3].0 < ch[2].0 {
-                    (ch[3].0, 3)
-                } else {
-                    (ch[2].0, 2)
-                };
-                c0 + if b < a { ib } else { ia }
+            let c0 = ARITY * i + 1;
+            let best = if let Some(ch) = self.items.get(c0..c0 + ARITY) {
+                // A tournament over the children: pairs, then pairs of winners.
+                let pick = |x: (f64, usize), y: (f64, usize)| if y.0 < x.0 { y } else { x };
+                let mut w = [(0.0, 0); ARITY];
+                for (k, e) in ch.iter().enumerate() {
+                    w[k] = (e.0, k);
+                }
+                let mut len = ARITY;
+                while len > 1 {
+                    for k in 0..len / 2 {
+                        w[k] = pick(w[2 * k], w[2 * k + 1]);
+                    }
+                    len /= 2;
+                }
+                c0 + w[0].1
             } else if c0 < n {
                 // A partial last group: its members are leaves.
                 (c0 + 1..n).fold(c0, |m, c| {
