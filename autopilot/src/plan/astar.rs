@@ -105,13 +105,33 @@ pub(super) fn relax(
         v.parent = parent as u32;
         return Some(s);
     }
-    slot[nb] = visits.len() as u32;
+    Some(push_visit(visits, slot, nb, g_nb, parent))
+}
+
+/// Records the first visit of padded cell `nb` (cost `g`, from slot `parent`) and returns its
+/// slot.
+#[inline(always)]
+pub(super) fn push_visit(
+    visits: &mut Vec<Visit>,
+    slot: &mut [u32],
+    nb: usize,
+    g: f64,
+    parent: usize,
+) -> usize {
+    let s = visits.len();
+    slot[nb] = s as u32;
     visits.push(Visit {
-        g: g_nb,
+        g,
         cell: nb as u32,
         parent: parent as u32,
     });
-    Some(visits.len() - 1)
+    s
+}
+
+/// The row-major index of padded cell `p` of a grid with padded rows of `stride` cells.
+#[inline]
+pub(super) fn unpad(p: usize, stride: usize) -> usize {
+    (p / stride - 1) * (stride - 2) + p % stride - 1
 }
 
 /// One visited cell of the current query (dense, in visit order).
@@ -222,7 +242,7 @@ impl GridAstar {
 
     #[inline]
     fn unpadded(&self, p: usize) -> usize {
-        (p / self.stride - 1) * self.cols + p % self.stride - 1
+        unpad(p, self.stride)
     }
 
     /// Loads the weights of every cell from `weight` (linear in the cells, no allocation) for
@@ -295,7 +315,7 @@ impl GridAstar {
     }
 
     #[inline]
-    fn octile(r: isize, c: isize, gr: isize, gc: isize) -> f64 {
+    pub(super) fn octile(r: isize, c: isize, gr: isize, gc: isize) -> f64 {
         let dr = (r - gr).unsigned_abs() as f64;
         let dc = (c - gc).unsigned_abs() as f64;
         let (lo, hi) = if dr < dc { (dr, dc) } else { (dc, dr) };

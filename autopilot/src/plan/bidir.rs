@@ -17,7 +17,7 @@
 //! A cell's record keeps its cost when closed (the other side needs it for μ): closed is the
 //! top bit of the parent slot.
 
-use super::astar::{relax, GridAstar, SearchStats, Visit, SQRT_2};
+use super::astar::{push_visit, relax, unpad, GridAstar, SearchStats, Visit, MOVES};
 use super::indexed::IndexedHeap;
 
 /// Marks a closed visit (top bit of [`Visit::parent`]).
@@ -45,40 +45,42 @@ struct Side<'a> {
 }
 
 impl Side<'_> {
-    /// The cost this side has recorded for padded cell `p`, if any.
+    /// Whether padded cell `p` has a record in this query.
     #[inline]
-    fn label(&self, p: usize) -> Option<f64> {
-        if self
-            .seen
+    fn seen(&self, p: usize) -> bool {
+        self.seen
             .get(p / 64)
-            .is_none_or(|w| w & (1 << (p % 64)) == 0)
-        {
+            .is_some_and(|w| w & (1 << (p % 64)) != 0)
+    }
+
+    /// The slot of padded cell `p`'s record in this query, if it has one.
+    #[inline]
+    fn record(&self, p: usize) -> Option<usize> {
+        if !self.seen(p) {
             return None;
         }
         let s = *self.slot.get(p)? as usize;
         self.visits
             .get(s)
             .filter(|v| v.cell as usize == p)
-            .map(|v| v.g)
+            .map(|_| s)
+    }
+
+    /// The cost this side has recorded for padded cell `p`, if any.
+    #[inline]
+    fn label(&self, p: usize) -> Option<f64> {
+        self.record(p).map(|s| self.visits[s].g)
     }
 
     /// [`relax`] for this side: a cell not yet labelled in this query gets its record without
     /// reading the (stale) record its slot points at.
     #[inline]
     fn relax(&mut self, nb: usize, g_nb: f64, parent: usize) -> Option<usize> {
-        let bit = self.seen.get(nb / 64).map(|w| w & (1 << (nb % 64)) != 0);
-        if bit == Some(false) {
-            let s = self.visits.len();
-            *self.slot.get_mut(nb)? = s as u32;
-            self.visits.push(Visit {
-                g: g_nb,
-                cell: nb as u32,
-                parent: parent as u32,
-            });
-            self.mark(nb);
-            return Some(s);
+        if self.seen(nb) {
+            return relax(self.visits, self.slot, nb, g_nb, parent);
         }
-        relax(self.visits, self.slot, nb, g_nb, parent)
+        self.mark(nb);
+        Some(push_visit(self.visits, self.slot, nb, g_nb, parent))
     }
 
     /// Notes that padded cell `p` has a record.
@@ -95,24 +97,14 @@ impl Side<'_> {
         self.mark(p);
         self.heap.clear();
         self.visits.clear();
-        self.visits.push(Visit {
-            g: 0.0,
-            cell: p as u32,
-            parent: 0,
-        });
-        self.slot[p] = 0;
-        self.heap.push_or_decrease(key, 0);
+        let s = push_visit(self.visits, self.slot, p, 0.0, 0);
+        self.heap.push_or_decrease(key, s as u32);
     }
 
     /// The cells from this side's origin to padded cell `p` (origin first, unpadded by `f`).
     fn chain(&self, p: usize, out: &mut Vec<usize>, f: impl Fn(usize) -> usize) {
         let first = out.len();
-        let Some(mut s) = self
-            .slot
-            .get(p)
-            .map(|&s| s as usize)
-            .filter(|&s| self.visits.get(s).is_some_and(|v| v.cell as usize == p))
-        else {
+        let Some(mut s) = self.record(p) else {
             return;
         };
         // Parent links strictly decrease the cost, so the walk ends at slot 0; the bound is a
@@ -136,17 +128,15 @@ impl GridAstar {
         let h_scale = self.h_scale;
         let stride = self.stride;
         let offsets = Self::offsets(stride);
-        let steps: [f64; 8] = super::astar::MOVES.map(|(_, _, s)| s);
-        let deltas: [(f64, f64); 8] = super::astar::MOVES.map(|(dr, dc, _)| (dr as f64, dc as f64));
-        let rc = |p: usize| ((p / stride) as f64, (p % stride) as f64);
-        let octile = |(r, c): (f64, f64), (gr, gc): (f64, f64)| {
-            let (dr, dc) = ((r - gr).abs(), (c - gc).abs());
-            let (lo, hi) = if dr < dc { (dr, dc) } else { (dc, dr) };
-            (hi + (SQRT_2 - 1.0) * lo) * h_scale
-        };
+        let steps: [f64; 8] = MOVES.map(|(_, _, s)| s);
+        let deltas: [(isize, isize); 8] = MOVES.map(|(dr, dc, _)| (dr, dc));
+        let rc = |p: usize| ((p / stride) as isize, (p % stride) as isize);
         let (s_rc, g_rc) = (rc(ps), rc(pg));
-        // p_f(v) = (π_t(v) − π_s(v)) / 2 and p_r = −p_f.
-        let p_f = |at: (f64, f64)| 0.5 * (octile(at, g_rc) - octile(at, s_rc));
+        // p_f(v) = (π_t(v) − π_s(v)) / 2 and p_r = −p_f, π the octile distance × h_scale.
+        let p_f = |(r, c): (isize, isize)| {
+            0.5 * h_scale
+                * (Self::octile(r, c, g_rc.0, g_rc.1) - Self::octile(r, c, s_rc.0, s_rc.1))
+        };
         let Self {
             w,
             moves,
@@ -223,11 +213,10 @@ impl GridAstar {
         if !mu.is_finite() {
             return None;
         }
-        let unpad = |p: usize| (p / stride - 1) * (stride - 2) + p % stride - 1;
         path.clear();
-        fwd.chain(meet, path, unpad);
+        fwd.chain(meet, path, |p| unpad(p, stride));
         let split = path.len();
-        rev.chain(meet, path, unpad);
+        rev.chain(meet, path, |p| unpad(p, stride));
         // The reverse chain runs goal → meet: reverse it and drop its copy of the meeting cell.
         path[split..].reverse();
         if split < path.len() {
