@@ -143,6 +143,7 @@ impl SlamTracker {
                     score: 0.0,
                     status: Status::TooFewBeams,
                     map_updated: false,
+                    free_directions: 0,
                 },
                 event: None,
             };

@@ -148,6 +148,9 @@ pub struct Outcome {
     pub status: Status,
     /// True when this revolution was integrated into the map.
     pub map_updated: bool,
+    /// Pose directions the scan did not constrain, 0-3 ([`degeneracy`]): along them the pose
+    /// is the prediction. 0 when the revolution was not matched.
+    pub free_directions: usize,
 }
 
 /// Counters since start, for the status report.
@@ -346,6 +349,7 @@ impl Slam {
                 score: score(&n, points.len()),
                 status: Status::Initialised,
                 map_updated: true,
+                free_directions: 0,
             };
         }
         let known = self.known_weights(&points, prediction);
@@ -382,6 +386,7 @@ impl Slam {
             score,
             status: Status::Tracked,
             map_updated,
+            free_directions: weak.len(),
         }
     }
 
@@ -441,6 +446,7 @@ impl Slam {
             score,
             status,
             map_updated: false,
+            free_directions: 0,
         }
     }
 

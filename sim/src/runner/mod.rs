@@ -78,10 +78,13 @@ pub struct RunOutput {
     pub hull_radius_m: f64,
     /// Berths of the mission.
     pub berths: Vec<BerthMark>,
+    /// Every SLAM revolution (empty unless `pose = "slam"`).
+    pub slam_revolutions: Vec<slam_source::Revolution>,
 }
 
 impl RunOutput {
-    /// Writes report.json, map.png, pose.png and thrust.png into `dir`.
+    /// Writes report.json, map.png, pose.png and thrust.png into `dir`, and slam.csv (one line
+    /// per revolution, [`slam_source::Revolution`]) when the run used SLAM.
     ///
     /// # Errors
     /// [`WriteError`] for a file that cannot be written.
@@ -116,7 +119,22 @@ impl RunOutput {
                 self.report.mode
             ),
         };
-        report::write_folder(dir, &self.report, &self.trace, &fig)
+        let mut files = report::write_folder(dir, &self.report, &self.trace, &fig)?;
+        if !self.slam_revolutions.is_empty() {
+            let path = dir.join("slam.csv");
+            let mut text = String::from(slam_source::Revolution::CSV_HEADER);
+            for r in &self.slam_revolutions {
+                text.push('\n');
+                text.push_str(&r.csv_row());
+            }
+            text.push('\n');
+            std::fs::write(&path, text).map_err(|source| WriteError::Io {
+                path: path.display().to_string(),
+                source,
+            })?;
+            files.push(path);
+        }
+        Ok(files)
     }
 }
 
@@ -416,6 +434,9 @@ pub fn run(s: &Scenario, progress: &mut dyn FnMut(&Progress<'_>)) -> Result<RunO
         notes,
         slam: slam.as_ref().map(SlamSource::summary),
     };
+    let slam_revolutions = slam
+        .as_ref()
+        .map_or_else(Vec::new, |s| s.revolutions().to_vec());
     Ok(RunOutput {
         report,
         trace,
@@ -423,6 +444,7 @@ pub fn run(s: &Scenario, progress: &mut dyn FnMut(&Progress<'_>)) -> Result<RunO
         site,
         hull_radius_m,
         berths,
+        slam_revolutions,
     })
 }
 

@@ -3,7 +3,8 @@
 //! ([`observer_hint`]; along directions the scan does not constrain, SLAM keeps it); a trusted outcome ([`autopilot::slam::Status::is_ok`]) becomes the autopilot's pose
 //! measurement, an untrusted one gives none (the runner's pose watchdog then stops the boat after
 //! `PilotVehicle::POSE_TIMEOUT_S`). Every revolution's SLAM pose is compared with the true
-//! pose at the scan for the report's `"slam"` section ([`SlamSummary`]).
+//! pose at the scan for the report's `"slam"` section ([`SlamSummary`]), and kept per revolution
+//! ([`Revolution`], written as `slam.csv` beside the report: where and when the error grew).
 //!
 //! The SLAM frame is placed at the true start pose (thesis 3.1.1: SLAM initialises the
 //! Basin-relative frame where it starts; the scenario's start is that frame's placement in the
@@ -22,6 +23,53 @@ use autopilot::time::Instant;
 use autopilot::world::GridGeometry;
 use std::collections::BTreeMap;
 
+/// One revolution of a run, for finding out where the pose error grew.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Revolution {
+    /// The scan's stamp [s].
+    pub t_s: f64,
+    /// The true pose at the scan.
+    pub truth: PoseNed,
+    /// SLAM's pose (the prediction when the revolution was not trusted).
+    pub slam: PoseNed,
+    /// The odometry hint (the observer's prediction), if there was one.
+    pub hint: Option<PoseNed>,
+    /// [`autopilot::slam::Status`] in words.
+    pub status: &'static str,
+    /// Match score, 0-1.
+    pub score: f64,
+    /// Pose directions the scan did not constrain (0-3).
+    pub free_directions: usize,
+    /// Integrated into the map.
+    pub map_updated: bool,
+}
+
+impl Revolution {
+    /// The header of [`Self::csv_row`].
+    pub const CSV_HEADER: &'static str = "t_s,truth_x_m,truth_y_m,truth_psi_deg,slam_x_m,slam_y_m,\
+        slam_psi_deg,hint_x_m,hint_y_m,hint_psi_deg,error_m,heading_error_deg,status,score,\
+        free_directions,map_updated";
+
+    /// One CSV line (no newline); the hint's columns are empty without one. Angles in degrees.
+    #[must_use]
+    pub fn csv_row(&self) -> String {
+        let pose = |p: PoseNed| format!("{:.4},{:.4},{:.3}", p.x_m, p.y_m, p.psi_rad.to_degrees());
+        format!(
+            "{:.2},{},{},{},{:.4},{:.3},{},{:.3},{},{}",
+            self.t_s,
+            pose(self.truth),
+            pose(self.slam),
+            self.hint.map_or_else(|| ",,".to_string(), pose),
+            self.slam.distance_m(self.truth),
+            wrap_pi(self.slam.psi_rad - self.truth.psi_rad).to_degrees(),
+            self.status,
+            self.score,
+            self.free_directions,
+            u8::from(self.map_updated)
+        )
+    }
+}
+
 /// SLAM with the error bookkeeping of one run.
 #[derive(Debug, Clone)]
 pub struct SlamSource {
@@ -36,6 +84,7 @@ pub struct SlamSource {
     longest_untrusted_s: f64,
     diverged_reason: Option<String>,
     cpu_us: Vec<f64>,
+    revolutions: Vec<Revolution>,
 }
 
 impl SlamSource {
@@ -62,11 +111,18 @@ impl SlamSource {
             longest_untrusted_s: 0.0,
             diverged_reason: None,
             cpu_us: Vec::new(),
+            revolutions: Vec::new(),
         })
     }
 }
 
 impl SlamSource {
+    /// Every revolution so far.
+    #[must_use]
+    pub fn revolutions(&self) -> &[Revolution] {
+        &self.revolutions
+    }
+
     /// The SLAM state (its map levels, pose and counters).
     #[must_use]
     pub fn slam(&self) -> &Slam {
@@ -88,6 +144,16 @@ impl SlamSource {
         let out = self.slam.update(scan, hint);
         self.cpu_us.push(t0.elapsed().as_secs_f64() * 1e6);
         let t = scan.stamp;
+        self.revolutions.push(Revolution {
+            t_s: t.as_secs_f64(),
+            truth,
+            slam: out.pose,
+            hint,
+            status: status_name(out.status),
+            score: out.score,
+            free_directions: out.free_directions,
+            map_updated: out.map_updated,
+        });
         let e_m = out.pose.distance_m(truth);
         let e_rad = wrap_pi(out.pose.psi_rad - truth.psi_rad).abs();
         let (e_m, e_rad) = (
@@ -203,6 +269,14 @@ mod tests {
         assert!(s.ate_rmse_m < 0.01, "{s:?}");
         assert!(s.heading_rmse_deg < 0.3, "{s:?}");
         assert!(!s.diverged && s.untrusted.is_empty() && s.revolutions == 20);
+        // Each revolution is kept: the truth, the pose and its status, one CSV line each.
+        let revs = src.revolutions();
+        assert_eq!(revs.len(), 20);
+        assert_eq!(revs[0].status, "initialised");
+        assert!(revs[1..].iter().all(|r| r.status == "tracked"));
+        let cols = Revolution::CSV_HEADER.split(',').count();
+        assert_eq!(cols, 16);
+        assert!(revs.iter().all(|r| r.csv_row().split(',').count() == cols));
         // Blind revolutions (every beam lost): no pose; diverged once they last over 1 s.
         let mut blind = crate::lidar::scan(&world, start, &cfg, t, &mut rng);
         blind.beams.iter_mut().for_each(|b| b.range_m = None);
