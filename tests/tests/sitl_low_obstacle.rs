@@ -11,15 +11,14 @@
 //! the replan are all exercised end to end. `cargo test -p saucer-tests --test
 //! sitl_low_obstacle -- --nocapture` (about 50 s of real time).
 //! History: before the pilot looked before it went (`autopilot::pilot::turn_first`) the hull
-//! touched the wall during the detour, in the 60° gap between the bow and port cones; with it
-//! and the bidirectional planner (2026-12-21) two runs: 0 contacts, one stop in words at
-//! 0.99 m, 54-63 proximity cells at the wall, round its west end, about 45 s for the go-to at
-//! the slow speed the pilot keeps near obstacles; the limit is 90 s.
-//! FLAKY, so ignored in CI (`-- --ignored` runs it): passed 4 times (3 local runs and the
-//! fresh-clone CI of c2e9e04), then the fresh-clone CI of 5c8baeb (a pure planner refactor,
-//! same paths) touched the wall once at its west end, (11.18, 8.84), in the blind gap between
-//! the bow and port cones during the detour; that run had 2 control-loop overruns (max jitter
-//! 31 ms). The stop in words, the marking and the replan happened as in the passing runs.
+//! touched the wall during the detour, in the 60° gap between the bow and port cones. With it
+//! the test passed 4 times, then the fresh-clone CI of 5c8baeb touched the wall's west end
+//! once (2 control-loop overruns): the closest pass was about 6 cm (5.8-6.2 cm in two runs).
+//! Since 2026-12-22 an ultrasonic detection the lidar does not explain counts 8 cm nearer in
+//! the cost map (`autopilot::map::keep_out`): the closest pass is 17 cm (0.169-0.172 m in
+//! four runs on a machine shared with a build), one stop in words at 0.99 m, 66-72
+//! proximity cells at the wall, about 50 s for the go-to; the test asserts 0 contacts and a
+//! 10 cm pass.
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use autopilot::frames::PoseNed;
@@ -36,8 +35,14 @@ fn in_wall(x: f64, y: f64) -> bool {
     (11.4..11.8).contains(&x) && (9.0..11.0).contains(&y)
 }
 
+/// Gap [m] between the hull (radius 0.274 m) at NED (x, y) and the wall's rectangle.
+fn hull_gap_m(x: f64, y: f64) -> f64 {
+    let dx = (11.4 - x).max(x - 11.8).max(0.0);
+    let dy = (9.0 - y).max(y - 11.0).max(0.0);
+    dx.hypot(dy) - autopilot::map::HULL_RADIUS_M
+}
+
 #[test]
-#[ignore = "flaky (issue 9): in 1 of 5 runs (fresh-clone CI, 2 loop overruns) the hull touched the wall's west end during the detour"]
 fn a_low_wall_only_the_ultrasonic_sensors_see_is_mapped_and_avoided() {
     let open = autopilot::world::bundled("open").unwrap().grid;
     let g = *open.geometry();
@@ -119,9 +124,14 @@ fn a_low_wall_only_the_ultrasonic_sensors_see_is_mapped_and_avoided() {
         .step_by(10)
         .map(|(x, y)| format!("({x:.2}, {y:.2})"))
         .collect();
+    let closest_m = track
+        .iter()
+        .map(|&(x, y)| hull_gap_m(x, y))
+        .fold(f64::INFINITY, f64::min);
     eprintln!(
-        "{} contacts; ultrasonic stops {stops:?}; {marked} proximity cells at the wall, \
-         {lidar_marked} lidar-occupied; track (1 s apart) {}",
+        "{} contacts; closest hull-to-wall gap {closest_m:.3} m; ultrasonic stops {stops:?}; \
+         {marked} proximity cells at the wall, {lidar_marked} lidar-occupied; track (1 s \
+         apart) {}",
         s.contacts,
         sampled.join(" ")
     );
@@ -133,6 +143,10 @@ fn a_low_wall_only_the_ultrasonic_sensors_see_is_mapped_and_avoided() {
         track.last()
     );
     assert!(completed, "the go-to did not complete within 90 s");
+    assert!(
+        closest_m >= 0.10,
+        "the hull passed {closest_m:.3} m from the wall; want ≥ 0.10 m (the keep-out margin)"
+    );
     // Around the wall: the boat crossed its row (north 11.6 m) clear of its 2 m width.
     let crossing = track.iter().find(|p| p.0 > 11.6).map(|p| p.1).unwrap();
     assert!(

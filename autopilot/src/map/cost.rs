@@ -4,6 +4,7 @@
 //! heading cost of appendix A.2.
 
 use super::edt::{DistanceTransform, FAR};
+use super::keep_out::ProximityKeepOut;
 use super::layers::OccupancyMap;
 use super::GridGeometry;
 use crate::frames::{wrap_pi, PoseNed};
@@ -22,6 +23,9 @@ pub struct CostParams {
     pub weight_gain: f64,
     /// Offset of eq. 5.6 [m] (0.1 in the thesis).
     pub weight_offset_m: f64,
+    /// An ultrasonic detection counts this much nearer than its cell centre [m] (0: off): the
+    /// echo's arc, the cones' blind gaps and a low obstacle's unseen ends (`map::keep_out`).
+    pub proximity_margin_m: f64,
 }
 
 impl Default for CostParams {
@@ -31,6 +35,10 @@ impl Default for CostParams {
             inflation_radius_m: HULL_RADIUS_M + 0.05,
             weight_gain: 5.0,
             weight_offset_m: 0.1,
+            // The SITL low wall's closest pass grows from 6 cm to 17 cm with it; 0.1 m and
+            // more cost a mode-2 harbour berth in the docking bench (the way in between a
+            // moored hull and the pier closes), 0.08 m leaves the bench unchanged (2026-12-22).
+            proximity_margin_m: 0.08,
         }
     }
 }
@@ -54,6 +62,8 @@ pub struct CostMap {
     geometry: GridGeometry,
     params: CostParams,
     edt: DistanceTransform,
+    /// The wider keep-out around ultrasonic detections (`map::keep_out`).
+    keep_out: ProximityKeepOut,
     dist_m: Vec<f64>,
     weight: Vec<f64>,
     class: Vec<CellClass>,
@@ -83,6 +93,7 @@ impl CostMap {
             geometry,
             params,
             edt: DistanceTransform::new(geometry.rows, geometry.cols),
+            keep_out: ProximityKeepOut::new(geometry.rows, geometry.cols),
             dist_m: vec![f64::INFINITY; n],
             weight: vec![1.0; n],
             class: vec![CellClass::Unknown; n],
@@ -142,10 +153,14 @@ impl CostMap {
             self.edt_from.copy_from_slice(mask);
             self.edt_valid = true;
         }
+        let margin_cells = self.params.proximity_margin_m / self.geometry.resolution_m;
+        self.keep_out
+            .update(map, self.edt.squared_cells(), margin_cells);
         let r2 = self.inflation_r2();
-        let cells = self.edt.squared_cells().iter().zip(log_odds);
-        for ((&d2, &l), class) in cells.zip(&mut self.class) {
-            *class = if d2 == 0.0 {
+        let d2s = self.keep_out.select(self.edt.squared_cells());
+        let cells = d2s.iter().zip(&self.mask).zip(log_odds);
+        for (((&d2, &obstacle), &l), class) in cells.zip(&mut self.class) {
+            *class = if obstacle {
                 CellClass::Obstacle
             } else if d2 < r2 {
                 CellClass::Inflated
@@ -167,8 +182,8 @@ impl CostMap {
         let (gain, off) = (self.params.weight_gain, self.params.weight_offset_m);
         let mut min_w = f64::INFINITY;
         let cells = self
-            .edt
-            .squared_cells()
+            .keep_out
+            .select(self.edt.squared_cells())
             .iter()
             .zip(&mut self.weighed_d2)
             .zip(self.dist_m.iter_mut().zip(&mut self.weight));
@@ -203,6 +218,7 @@ impl CostMap {
     /// obstacles (benchmarks of the full rebuild).
     pub fn invalidate(&mut self) {
         self.edt_valid = false;
+        self.keep_out.invalidate();
         self.weighed_d2.fill(f64::NAN);
     }
 
@@ -237,7 +253,8 @@ impl CostMap {
         (self.geometry.rows, self.geometry.cols)
     }
 
-    /// Distance from cell centre to the nearest obstacle cell centre [m] (∞ if none).
+    /// Distance from cell centre to the nearest obstacle cell centre [m] (∞ if none), an
+    /// ultrasonic detection counted [`CostParams::proximity_margin_m`] nearer.
     #[must_use]
     pub fn distance_m(&self, idx: usize) -> f64 {
         self.dist_m.get(idx).copied().unwrap_or(0.0)

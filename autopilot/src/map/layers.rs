@@ -276,6 +276,11 @@ impl OccupancyMap {
         true
     }
 
+    /// Whether the proximity layer holds any detection (by the per-tile counts).
+    pub(super) fn any_proximity(&self) -> bool {
+        self.tile_proximity.iter().any(|&n| n > 0)
+    }
+
     /// Whether any proximity detection lies in the tiles overlapping the grid-coordinate box
     /// rows `r0..=r1`, columns `c0..=c1` (clamped to the map).
     pub(super) fn any_proximity_in(&self, (r0, r1): (f64, f64), (c0, c1): (f64, f64)) -> bool {
@@ -306,6 +311,15 @@ impl OccupancyMap {
                 self.touch_tile(idx);
             }
             self.log_odds[idx] = l;
+        }
+    }
+
+    /// Sets or clears a cell's proximity detection directly (tests, a known low obstacle);
+    /// the same as a reading marking or clearing it.
+    pub fn set_proximity(&mut self, idx: usize, on: bool) {
+        if self.proximity.get(idx).is_some_and(|&p| (p != 0) != on) {
+            self.begin_update();
+            self.set_proximity_cell(idx, on);
         }
     }
 

@@ -18,6 +18,7 @@
 
 mod cost;
 mod edt;
+mod keep_out;
 mod layers;
 mod path_layer;
 mod prior;

@@ -207,8 +207,7 @@ impl Navigation {
             return false;
         }
         self.path_checked_on = Some(rev);
-        let inflation = self.cost.params().inflation_radius_m;
-        !still_clear(&self.map, inflation, pose, path)
+        !still_clear(&self.map, self.cost.params(), pose, path)
     }
 
     /// Forgets the current path and goal (a new task starts).
@@ -337,8 +336,7 @@ mod tests {
                 .all(|p| nav.cost().cell_at(p.x_m, p.y_m) != Some(blocked)),
             "the new path avoids the obstacle cell"
         );
-        let r = nav.cost().params().inflation_radius_m;
-        assert!(still_clear(nav.map(), r, START, &path));
+        assert!(still_clear(nav.map(), nav.cost().params(), START, &path));
     }
 
     #[test]

@@ -11,17 +11,13 @@
 
 use super::path::{Path, PointNed};
 use crate::frames::PoseNed;
-use crate::map::{LidarState, OccupancyMap};
+use crate::map::{CostParams, LidarState, OccupancyMap};
 
 /// Whether `path`, from its point nearest to the vessel at `from` to its end, still crosses only
-/// cells the planner would traverse on `map` with inflation radius `inflation_radius_m`.
+/// cells the planner would traverse on `map` with the cost map's inflation radius and
+/// proximity margin (`params`).
 #[must_use]
-pub fn still_clear(
-    map: &OccupancyMap,
-    inflation_radius_m: f64,
-    from: PoseNed,
-    path: &Path,
-) -> bool {
+pub fn still_clear(map: &OccupancyMap, params: &CostParams, from: PoseNed, path: &Path) -> bool {
     let here = PointNed::new(from.x_m, from.y_m);
     let (Some((first, _)), Some(&goal)) = (path.nearest(here), path.points.last()) else {
         return false;
@@ -31,27 +27,38 @@ pub fn still_clear(
     };
     let start_cell = map.cell_at(from.x_m, from.y_m);
     let res = map.geometry().resolution_m;
-    let r_cells = inflation_radius_m / res;
+    let r_cells = params.inflation_radius_m / res;
+    let margin_cells = params.proximity_margin_m.max(0.0) / res;
     let r2 = r_cells * r_cells - 1e-9;
-    let reach = r_cells.max(0.0).ceil() as isize;
+    // A detection up to the margin farther than the radius still counts.
+    let reach = (r_cells + margin_cells).max(0.0).ceil() as isize;
     let (rows, cols) = map.size();
-    // Squared centre distance [cells²] to the nearest obstacle within the inflation radius.
+    // Squared effective centre distance [cells²] to the nearest obstacle within the inflation
+    // radius (a detection counted `margin_cells` nearer, as the cost map counts it).
     let nearest_d2 = |idx: usize| -> Option<f64> {
         let (r, c) = ((idx / cols) as isize, (idx % cols) as isize);
         let mut best: Option<f64> = None;
         for dr in -reach..=reach {
             for dc in -reach..=reach {
-                let d2 = (dr * dr + dc * dc) as f64;
-                if (d2 >= r2 && d2 > 0.0) || best.is_some_and(|b| b <= d2) {
-                    continue;
-                }
                 let (nr, nc) = (r + dr, c + dc);
                 if nr < 0 || nc < 0 || nr >= rows as isize || nc >= cols as isize {
                     continue;
                 }
-                if map.is_obstacle(nr as usize * cols + nc as usize) {
-                    best = Some(d2);
+                let n = nr as usize * cols + nc as usize;
+                let d2 = (dr * dr + dc * dc) as f64;
+                // The cost map's arithmetic exactly (a detection wins over a lidar hit).
+                let d2 = if margin_cells > 0.0 && map.unexplained_detection(n) {
+                    let d = (d2.sqrt() - margin_cells).max(0.0);
+                    d * d
+                } else if map.is_obstacle(n) {
+                    d2
+                } else {
+                    continue;
+                };
+                if (d2 >= r2 && d2 > 0.0) || best.is_some_and(|b| b <= d2) {
+                    continue;
                 }
+                best = Some(d2);
             }
         }
         best
@@ -69,7 +76,7 @@ pub fn still_clear(
             return true;
         }
         match nearest_d2(idx) {
-            Some(0.0) => false,
+            Some(_) if map.is_obstacle(idx) => false,
             Some(d2) => d2.sqrt() * res >= path.allowed_clearance_m,
             None => allow_unknown || !unknown(idx),
         }
@@ -111,9 +118,17 @@ mod tests {
 
     #[test]
     fn agrees_with_the_cost_map_on_random_maps_and_paths() {
+        for margin_m in [0.0, 0.15, 0.23] {
+            agrees_on_random_maps(CostParams {
+                proximity_margin_m: margin_m,
+                ..CostParams::default()
+            });
+        }
+    }
+
+    fn agrees_on_random_maps(params: CostParams) {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let g = GridGeometry::new(40, 40, 0.1, [0.0, 0.0]);
-        let params = CostParams::default();
         let (mut blocked, mut clear) = (0, 0);
         for _ in 0..300 {
             let mut map = OccupancyMap::new(g, MapParams::default()).unwrap();
@@ -124,6 +139,8 @@ mod tests {
                     _ => LidarState::Free,
                 };
                 map.set_lidar(i, state);
+                // Ultrasonic detections (on any lidar state), with their wider keep-out.
+                map.set_proximity(i, rng.random_range(0..1000) < 2);
             }
             let cost = CostMap::from_map(&map, params);
             let pts: Vec<PointNed> = (0..3)
@@ -139,11 +156,7 @@ mod tests {
             };
             let from = PoseNed::new(pts[0].x_m, pts[0].y_m, 0.0);
             let want = clear_on_cost_map(&cost, from, &path);
-            assert_eq!(
-                still_clear(&map, params.inflation_radius_m, from, &path),
-                want,
-                "{path:?}"
-            );
+            assert_eq!(still_clear(&map, &params, from, &path), want, "{path:?}");
             if want {
                 clear += 1;
             } else {

@@ -40,6 +40,48 @@ fn min_clearance(cost: &CostMap, path: &Path) -> f64 {
     min
 }
 
+/// The same wall seen only by the ultrasonic sensors: the path keeps the proximity margin
+/// beyond the inflation radius from every detection (`map::keep_out`).
+#[test]
+fn keeps_the_proximity_margin_from_a_wall_only_the_ultrasonic_sensors_saw() {
+    let mut m = walled();
+    let mut wall = Vec::new();
+    for r in 10..N {
+        m.set_lidar(r * N + 30, LidarState::Free);
+        m.set_proximity(r * N + 30, true);
+        wall.push(m.geometry().cell_center_ned(crate::world::Cell::new(r, 30)));
+    }
+    let params = CostParams::default();
+    let cost = CostMap::from_map(&m, params);
+    let path = Planner::new(PlannerParams::default())
+        .plan(&cost, PoseNed::new(0.5, 1.0, 0.0), PointNed::new(0.5, 5.0))
+        .unwrap();
+    let mut min_m = f64::INFINITY;
+    for w in path.points.windows(2) {
+        for k in 0..=10 {
+            let t = f64::from(k) / 10.0;
+            let (x, y) = (
+                w[0].x_m + t * (w[1].x_m - w[0].x_m),
+                w[0].y_m + t * (w[1].y_m - w[0].y_m),
+            );
+            for [wx, wy] in &wall {
+                min_m = min_m.min((x - wx).hypot(y - wy));
+            }
+        }
+    }
+    // Within the inflation radius plus the margin, less a cell's half-diagonal (the search
+    // keeps cell centres out, the path runs between them) [m].
+    let want_m = params.inflation_radius_m + params.proximity_margin_m - 0.5 * 0.1 * 2f64.sqrt();
+    assert!(
+        min_m >= want_m,
+        "{min_m:.3} m from the wall's detections, want ≥ {want_m:.3} m"
+    );
+    assert!(
+        params.proximity_margin_m >= 0.05,
+        "the default margin is on"
+    );
+}
+
 #[test]
 fn plans_around_the_wall_outside_the_inflation() {
     let m = walled();
