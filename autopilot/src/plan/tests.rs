@@ -24,20 +24,24 @@ fn walled() -> OccupancyMap {
     m
 }
 
-/// Samples the path every 1 cm and returns the smallest obstacle distance met [m].
-fn min_clearance(cost: &CostMap, path: &Path) -> f64 {
-    let mut min = f64::INFINITY;
-    for w in path.points.windows(2) {
-        for k in 0..=10 {
+/// Points along the path, 11 per segment (every 1 cm at the 0.1 m spacing), NED [m].
+fn samples(path: &Path) -> impl Iterator<Item = (f64, f64)> + '_ {
+    path.points.windows(2).flat_map(|w| {
+        (0..=10).map(move |k| {
             let t = f64::from(k) / 10.0;
-            let (x, y) = (
+            (
                 w[0].x_m + t * (w[1].x_m - w[0].x_m),
                 w[0].y_m + t * (w[1].y_m - w[0].y_m),
-            );
-            min = min.min(cost.distance_m(cost.cell_at(x, y).unwrap()));
-        }
-    }
-    min
+            )
+        })
+    })
+}
+
+/// Samples the path every 1 cm and returns the smallest obstacle distance met [m].
+fn min_clearance(cost: &CostMap, path: &Path) -> f64 {
+    samples(path)
+        .map(|(x, y)| cost.distance_m(cost.cell_at(x, y).unwrap()))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The same wall seen only by the ultrasonic sensors: the path keeps the proximity margin
@@ -56,19 +60,9 @@ fn keeps_the_proximity_margin_from_a_wall_only_the_ultrasonic_sensors_saw() {
     let path = Planner::new(PlannerParams::default())
         .plan(&cost, PoseNed::new(0.5, 1.0, 0.0), PointNed::new(0.5, 5.0))
         .unwrap();
-    let mut min_m = f64::INFINITY;
-    for w in path.points.windows(2) {
-        for k in 0..=10 {
-            let t = f64::from(k) / 10.0;
-            let (x, y) = (
-                w[0].x_m + t * (w[1].x_m - w[0].x_m),
-                w[0].y_m + t * (w[1].y_m - w[0].y_m),
-            );
-            for [wx, wy] in &wall {
-                min_m = min_m.min((x - wx).hypot(y - wy));
-            }
-        }
-    }
+    let min_m = samples(&path)
+        .flat_map(|(x, y)| wall.iter().map(move |[wx, wy]| (x - wx).hypot(y - wy)))
+        .fold(f64::INFINITY, f64::min);
     // Within the inflation radius plus the margin, less a cell's half-diagonal (the search
     // keeps cell centres out, the path runs between them) [m].
     let want_m = params.inflation_radius_m + params.proximity_margin_m - 0.5 * 0.1 * 2f64.sqrt();
