@@ -152,16 +152,17 @@ pub struct ModeSummary {
     pub success_rate: f64,
     /// Runs whose outcome was `docked` (whatever the error).
     pub docked: usize,
-    /// Median and 95th percentile of the final position error over settled docks [m].
-    pub position_error_m: [f64; 2],
+    /// Median and 95th percentile of the final position error over settled docks [m]
+    /// (`None`: no dock settled).
+    pub position_error_m: Option<[f64; 2]>,
     /// Median and 95th percentile of the final heading error over settled docks [deg].
-    pub heading_error_deg: [f64; 2],
+    pub heading_error_deg: Option<[f64; 2]>,
     /// Total contacts over the runs.
     pub contacts: u64,
     /// Runs with at least one contact.
     pub runs_with_contacts: usize,
-    /// Median time to dock over docked runs [s].
-    pub median_time_to_dock_s: f64,
+    /// Median time to dock over docked runs [s] (`None`: none docked).
+    pub median_time_to_dock_s: Option<f64>,
     /// Outcomes other than docked, reason → count.
     pub failures: std::collections::BTreeMap<String, usize>,
 }
@@ -183,13 +184,7 @@ pub fn summarize(mode: &str, reports: &[&Report]) -> ModeSummary {
     let successes = reports.iter().filter(|r| success(r)).count();
     let mut failures = std::collections::BTreeMap::new();
     for r in reports.iter().filter(|r| r.outcome != Outcome::Docked) {
-        // Reasons carry numbers; keep their first words so similar failures group.
-        let key: String = r
-            .reason
-            .split_whitespace()
-            .take(6)
-            .collect::<Vec<_>>()
-            .join(" ");
+        let key = reason_group(&r.reason);
         *failures
             .entry(format!("{:?}: {key}", r.outcome).to_lowercase())
             .or_insert(0) += 1;
@@ -207,13 +202,33 @@ pub fn summarize(mode: &str, reports: &[&Report]) -> ModeSummary {
             .iter()
             .filter(|r| r.outcome == Outcome::Docked)
             .count(),
-        position_error_m: [percentile(&pe, 0.5), percentile(&pe, 0.95)],
-        heading_error_deg: [percentile(&he, 0.5), percentile(&he, 0.95)],
+        position_error_m: median_p95(&pe),
+        heading_error_deg: median_p95(&he),
         contacts: reports.iter().map(|r| r.contacts).sum(),
         runs_with_contacts: reports.iter().filter(|r| r.contacts > 0).count(),
-        median_time_to_dock_s: percentile(&tt, 0.5),
+        median_time_to_dock_s: (!tt.is_empty()).then(|| percentile(&tt, 0.5)),
         failures,
     }
+}
+
+/// Median and 95th percentile of sorted samples, `None` for none.
+fn median_p95(sorted: &[f64]) -> Option<[f64; 2]> {
+    (!sorted.is_empty()).then(|| [percentile(sorted, 0.5), percentile(sorted, 0.95)])
+}
+
+/// A failure reason with its measured values (decimals, coordinates) masked, so that similar
+/// failures group ("time limit 600 s reached while transit", "no path to the goal # from #").
+fn reason_group(reason: &str) -> String {
+    let mut words: Vec<&str> = Vec::new();
+    for w in reason.split_whitespace() {
+        let measured = w.bytes().any(|b| b.is_ascii_digit())
+            && w.bytes().any(|b| matches!(b, b'.' | b',' | b'(' | b')'));
+        let w = if measured { "#" } else { w };
+        if !(w == "#" && words.last() == Some(&"#")) {
+            words.push(w);
+        }
+    }
+    words.join(" ")
 }
 
 #[cfg(test)]
@@ -245,5 +260,17 @@ mod tests {
         }
         let c = random_berths(&site, site.info.start, r, 12, 6);
         assert_ne!(a, c, "another seed, other berths");
+    }
+
+    #[test]
+    fn failure_reasons_group_without_their_numbers_and_keep_their_words() {
+        assert_eq!(
+            reason_group("time limit 600 s reached while transit"),
+            "time limit 600 s reached while transit"
+        );
+        assert_eq!(
+            reason_group("no path to the goal (12.3, 4.5) from (1.0, 2.0)"),
+            "no path to the goal # from #"
+        );
     }
 }

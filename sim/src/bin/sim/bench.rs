@@ -287,20 +287,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     println!("| mode | n | success (≤ {} cm, ≤ {}°, 0 contacts) | docked | pos. error median / p95 [mm] | heading error median / p95 [°] | contacts (runs) | median time to dock [s] |", (100.0 * bench::SUCCESS_POSITION_M) as i64, bench::SUCCESS_HEADING_DEG);
     println!("|---|---|---|---|---|---|---|---|");
     for s in &summaries {
+        // "–" where no dock settled (never a zero that looks like a perfect dock).
+        let pe = s.position_error_m.map_or("–".into(), |[m, p]| {
+            format!("{:.1} / {:.1}", 1000.0 * m, 1000.0 * p)
+        });
+        let he = s
+            .heading_error_deg
+            .map_or("–".into(), |[m, p]| format!("{m:.2} / {p:.2}"));
+        let tt = s
+            .median_time_to_dock_s
+            .map_or("–".into(), |t| format!("{t:.1}"));
         println!(
-            "| {} | {} | {:.0} % ({}) | {} | {:.1} / {:.1} | {:.2} / {:.2} | {} ({}) | {:.1} |",
+            "| {} | {} | {:.0} % ({}) | {} | {pe} | {he} | {} ({}) | {tt} |",
             s.mode,
             s.n,
             100.0 * s.success_rate,
             s.successes,
             s.docked,
-            1000.0 * s.position_error_m[0],
-            1000.0 * s.position_error_m[1],
-            s.heading_error_deg[0],
-            s.heading_error_deg[1],
             s.contacts,
             s.runs_with_contacts,
-            s.median_time_to_dock_s
         );
     }
     for s in &summaries {
