@@ -29,9 +29,9 @@ fn the_bundled_qgc_plan_docks_at_pier1_north() {
     // Settled within the benchmark's tolerance: 5 cm and 3°.
     assert!(d.settled && d.position_error_m < 0.05, "{d:?}");
     assert!(d.heading_error_deg < 3.0, "{d:?}");
-    // Contacts are not asserted: the pilot's approach to this berth touches the low boat west
-    // of it (one contact near (17.45, 8.17) m while turning at the staging pose), a pilot issue
-    // that inline docks at pier1-north share.
+    // No contact: until 2026-12-22 the approach touched the low boat west of the berth (near
+    // (17.45, 8.17) m, turning at the staging pose); the proximity margin keeps it clear now.
+    assert_eq!(r.contacts, 0, "{:?}", r.events);
     // The notes reach report.json (an empty array here).
     assert_eq!(
         serde_json::to_value(r).unwrap()["notes"],

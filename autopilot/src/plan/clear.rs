@@ -65,9 +65,9 @@ pub fn still_clear(map: &OccupancyMap, params: &CostParams, from: PoseNed, path:
     };
     let unknown = |idx: usize| map.lidar(idx) == LidarState::Unknown && !map.proximity(idx);
     // The planner allows unknown cells when its goal is of the unknown class (outside the
-    // inflation).
-    let allow_unknown =
-        path.through_unknown && unknown(goal_cell) && nearest_d2(goal_cell).is_none();
+    // inflation), or as its fallback to a known goal known water did not reach.
+    let allow_unknown = path.through_unknown
+        && (path.unknown_fallback || (unknown(goal_cell) && nearest_d2(goal_cell).is_none()));
     path.points[first..].iter().all(|p| {
         let Some(idx) = map.cell_at(p.x_m, p.y_m) else {
             return false;
@@ -100,7 +100,8 @@ mod tests {
         let Some(g) = cost.cell_at(goal.x_m, goal.y_m) else {
             return false;
         };
-        let allow_unknown = path.through_unknown && cost.class(g) == CellClass::Unknown;
+        let allow_unknown =
+            path.through_unknown && (path.unknown_fallback || cost.class(g) == CellClass::Unknown);
         let start = cost.cell_at(from.x_m, from.y_m);
         path.points[first..].iter().all(|p| {
             let Some(i) = cost.cell_at(p.x_m, p.y_m) else {
@@ -151,6 +152,7 @@ mod tests {
             let path = Path {
                 points,
                 through_unknown: rng.random_bool(0.5),
+                unknown_fallback: rng.random_bool(0.3),
                 allowed_clearance_m: rng.random_range(0.0..0.4),
                 ..Path::default()
             };

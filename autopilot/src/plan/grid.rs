@@ -14,8 +14,13 @@ use serde::{Deserialize, Serialize};
 #[serde(default)]
 pub struct PlannerParams {
     /// Weight multiplier of unknown cells, used only when the goal lies in unknown water
-    /// (a take-off target, thesis 5.4, or an unmapped mission item). ≥ 1.
+    /// (a take-off target, thesis 5.4, or an unmapped mission item), or when known water
+    /// has no way to a known goal and `unknown_when_unreachable` is on. ≥ 1.
     pub unknown_penalty: f64,
+    /// A known goal that known water does not reach is planned to through unknown water (a
+    /// berth seen past a moored hull, its way in not seen yet); the path says so
+    /// ([`Path::unknown_fallback`]) and is replanned as the map fills in.
+    pub unknown_when_unreachable: bool,
     /// Line-of-sight shortcutting of the grid path.
     pub shortcut: bool,
     /// Minimum obstacle distance along a shortcut [m].
@@ -30,6 +35,7 @@ impl Default for PlannerParams {
     fn default() -> Self {
         Self {
             unknown_penalty: 3.0,
+            unknown_when_unreachable: true,
             shortcut: true,
             shortcut_clearance_m: 0.45,
             spacing_m: 0.1,
@@ -196,8 +202,29 @@ impl Planner {
         if !(from.x_m.is_finite() && from.y_m.is_finite() && to.is_finite()) {
             return Err(PlanError::NonFinite);
         }
+        let (_, g, _) = endpoints(cost, (from.x_m, from.y_m), (to.x_m, to.y_m))?;
+        let goal_unknown = cost.class(g) == CellClass::Unknown;
+        match self.plan_with(cost, from, to, goal_unknown) {
+            Err(PlanError::Unreachable)
+                if !goal_unknown && self.params.unknown_when_unreachable =>
+            {
+                let mut path = self.plan_with(cost, from, to, true)?;
+                path.unknown_fallback = true;
+                Ok(path)
+            }
+            other => other,
+        }
+    }
+
+    /// [`Planner::plan`] with unknown cells allowed or not.
+    fn plan_with(
+        &mut self,
+        cost: &CostMap,
+        from: PoseNed,
+        to: PointNed,
+        through_unknown: bool,
+    ) -> Result<Path, PlanError> {
         let (s, g, d_allow) = endpoints(cost, (from.x_m, from.y_m), (to.x_m, to.y_m))?;
-        let through_unknown = cost.class(g) == CellClass::Unknown;
         let weights = Weights {
             cost,
             d_allow_m: d_allow,
@@ -253,6 +280,7 @@ impl Planner {
             points,
             cost: stats.cost * res,
             through_unknown,
+            unknown_fallback: false,
             expanded: stats.expanded,
             allowed_clearance_m: d_allow,
         })

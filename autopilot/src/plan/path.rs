@@ -43,6 +43,9 @@ pub struct Path {
     pub length_m: f64,
     /// Whether the path crosses unknown cells (it will be replanned as the map fills in).
     pub through_unknown: bool,
+    /// Whether unknown cells were allowed only because known water had no way to the known
+    /// goal (`PlannerParams::unknown_when_unreachable`).
+    pub unknown_fallback: bool,
     /// Search nodes expanded.
     pub expanded: usize,
     /// Obstacle distance the path was allowed to come down to [m]: the inflation radius, or

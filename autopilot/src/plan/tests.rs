@@ -148,7 +148,7 @@ fn typed_errors() {
 }
 
 #[test]
-fn unknown_water_only_for_unknown_goals() {
+fn unknown_water_for_unknown_goals_and_as_the_fallback_to_known_ones() {
     let mut m = walled();
     // Make the east half unknown except a known free strip at the bottom right.
     for r in 0..N {
@@ -166,10 +166,39 @@ fn unknown_water_only_for_unknown_goals() {
     );
     let path = p.plan(&cost, pose, goal).unwrap();
     assert!(path.through_unknown);
-    // A known goal beyond unknown water is unreachable through known cells only.
+    assert!(!path.unknown_fallback, "an unknown goal: not a fallback");
+    // A known goal beyond unknown water is unreachable through known cells only ...
     m.set_lidar(cost.cell_at(goal.x_m, goal.y_m).unwrap(), LidarState::Free);
     let cost = CostMap::from_map(&m, CostParams::default());
-    assert_eq!(p.plan(&cost, pose, goal), Err(PlanError::Unreachable));
+    let mut known_only = Planner::new(PlannerParams {
+        unknown_when_unreachable: false,
+        ..PlannerParams::default()
+    });
+    assert_eq!(
+        known_only.plan(&cost, pose, goal),
+        Err(PlanError::Unreachable)
+    );
+    // ... so by default the planner goes through the unknown water and says so.
+    let path = p.plan(&cost, pose, goal).unwrap();
+    assert!(path.through_unknown && path.unknown_fallback);
+    assert!(path
+        .points
+        .iter()
+        .any(|q| cost.class(cost.cell_at(q.x_m, q.y_m).unwrap()) == CellClass::Unknown));
+    assert!(crate::plan::still_clear(
+        &m,
+        &CostParams::default(),
+        pose,
+        &path
+    ));
+    // A goal walled in on every side stays unreachable.
+    let g = cost.cell_at(goal.x_m, goal.y_m).unwrap();
+    for d in [1, N - 1, N, N + 1] {
+        m.set_lidar(g + d, LidarState::Occupied);
+        m.set_lidar(g - d, LidarState::Occupied);
+    }
+    let cost = CostMap::from_map(&m, CostParams::default());
+    assert!(p.plan(&cost, pose, goal).is_err());
 }
 
 #[test]
