@@ -8,6 +8,8 @@
 //! The error is largest (3-4 cm) along the basin's 13 m length where neither end wall is within
 //! the lidar's 6 m (only the side walls and two small obstacles fix the position along it).
 
+mod common;
+
 use sim::runner;
 use sim::scenario::{PoseSource, Scenario};
 use std::path::Path;
@@ -29,22 +31,8 @@ fn slam_explores_the_basin_within_three_centimetres_and_one_degree() {
         let mut s = base.clone();
         s.seed = seed;
         let r = runner::run(&s, &mut |_| {}).unwrap().report;
-        let sl = r.slam.as_ref().expect("a SLAM run reports \"slam\"");
-        eprintln!(
-            "seed {seed}: {:?} ({}), path {:.1} m, explored {:.0} %, {} contacts, ATE RMSE {:.1} mm (max {:.1}), heading RMSE {:.3}° (max {:.3}), {} revolutions, untrusted {:?}, revolution CPU median {:.0} µs",
-            r.outcome,
-            r.reason,
-            r.path_length_m,
-            100.0 * r.explored_fraction,
-            r.contacts,
-            1000.0 * sl.ate_rmse_m,
-            1000.0 * sl.max_position_error_m,
-            sl.heading_rmse_deg,
-            sl.max_heading_error_deg,
-            sl.revolutions,
-            sl.untrusted,
-            sl.revolution_cpu_us.median
-        );
+        // Issue 10: ATE RMSE ≤ 3 cm (here ≤ 2 cm), heading RMSE ≤ 1°, no divergence.
+        let sl = common::assert_slam_within(seed, &r, 0.02);
         // The run explored: it moved at least 10 m and knows half the reachable water.
         assert!(r.path_length_m > 10.0, "seed {seed}: {r:?}");
         assert!(r.explored_fraction > 0.5, "seed {seed}: {r:?}");
@@ -55,18 +43,6 @@ fn slam_explores_the_basin_within_three_centimetres_and_one_degree() {
             "seed {seed}: {} revolutions in {} s",
             sl.revolutions,
             r.sim_time_s
-        );
-        assert!(!sl.diverged, "seed {seed}: {:?}", sl.diverged_reason);
-        // Issue 10: ATE RMSE ≤ 3 cm (here ≤ 2 cm), heading RMSE ≤ 1°.
-        assert!(
-            sl.ate_rmse_m <= 0.02,
-            "seed {seed}: ATE RMSE {} m",
-            sl.ate_rmse_m
-        );
-        assert!(
-            sl.heading_rmse_deg <= 1.0,
-            "seed {seed}: heading RMSE {}°",
-            sl.heading_rmse_deg
         );
     }
 }

@@ -13,42 +13,14 @@
 //!
 //! `cargo test -p sim --test slam_harbour_explore -- --ignored --nocapture`
 
-use sim::runner;
-use sim::scenario::Scenario;
-use std::path::Path;
+mod common;
 
 #[test]
 #[ignore = "known failure of issue 10: along parallel harbour walls SLAM coasts on the observer, whose bias drifts (seeds 18, 19 diverge)"]
 fn slam_explores_the_harbour_within_three_centimetres() {
     for seed in [18, 19] {
-        let s = Scenario::parse(
-            &format!(
-                "map = \"harbour\"\nexplore_first = true\ntime_limit_s = 90\npose = \"slam\"\nseed = {seed}\n"
-            ),
-            Path::new("."),
-        )
-        .unwrap();
-        let r = runner::run(&s, &mut |_| {}).unwrap().report;
-        let sl = r.slam.as_ref().expect("a SLAM run reports \"slam\"");
-        eprintln!(
-            "seed {seed}: path {:.1} m, ATE RMSE {:.1} mm (max {:.1} mm), heading RMSE {:.3}°, diverged: {:?}",
-            r.path_length_m,
-            1000.0 * sl.ate_rmse_m,
-            1000.0 * sl.max_position_error_m,
-            sl.heading_rmse_deg,
-            sl.diverged_reason
-        );
-        assert!(!sl.diverged, "seed {seed}: {:?}", sl.diverged_reason);
-        // Issue 10: ATE RMSE ≤ 3 cm, heading RMSE ≤ 1°.
-        assert!(
-            sl.ate_rmse_m <= 0.03,
-            "seed {seed}: ATE RMSE {} m",
-            sl.ate_rmse_m
-        );
-        assert!(
-            sl.heading_rmse_deg <= 1.0,
-            "seed {seed}: heading RMSE {}°",
-            sl.heading_rmse_deg
-        );
+        let r = common::slam_exploration("harbour", 90.0, seed);
+        // Issue 10: ATE RMSE ≤ 3 cm, heading RMSE ≤ 1°, no divergence.
+        common::assert_slam_within(seed, &r, 0.03);
     }
 }

@@ -15,45 +15,15 @@
 //! 1-3): the matcher read free cells as they are, so the free water in front of a wall pulled
 //! the noisy endpoints into it harder than the unknown cells behind pulled them out; it now reads
 //! free cells as unknown (`OccupancyGrid::interpolate_occupied`): 16.4 / 9.1 / 13.1 mm.
-use sim::runner;
-use sim::scenario::Scenario;
-use std::path::Path;
+mod common;
 
 #[test]
 fn slam_holds_the_harbour_start() {
     for seed in [1, 2, 3] {
-        let s = Scenario::parse(
-            &format!(
-                "map = \"harbour\"\nexplore_first = true\ntime_limit_s = 30\npose = \"slam\"\nseed = {seed}\n"
-            ),
-            Path::new("."),
-        )
-        .unwrap();
-        let r = runner::run(&s, &mut |_| {}).unwrap().report;
-        let sl = r.slam.as_ref().expect("a SLAM run reports \"slam\"");
-        eprintln!(
-            "seed {seed}: path {:.1} m, ATE RMSE {:.1} mm (max {:.1} mm), heading RMSE {:.3}° (max {:.3}°), diverged: {:?}, untrusted {:?}",
-            r.path_length_m,
-            1000.0 * sl.ate_rmse_m,
-            1000.0 * sl.max_position_error_m,
-            sl.heading_rmse_deg,
-            sl.max_heading_error_deg,
-            sl.diverged_reason,
-            sl.untrusted
-        );
+        let r = common::slam_exploration("harbour", 30.0, seed);
+        // Issue 10: ATE RMSE ≤ 3 cm, heading RMSE ≤ 1°, no divergence.
+        common::assert_slam_within(seed, &r, 0.03);
         // It moved off the start along the breakwater (at least 2 m).
         assert!(r.path_length_m > 2.0, "seed {seed}: {} m", r.path_length_m);
-        assert!(!sl.diverged, "seed {seed}: {:?}", sl.diverged_reason);
-        // Issue 10: ATE RMSE ≤ 3 cm, heading RMSE ≤ 1°.
-        assert!(
-            sl.ate_rmse_m <= 0.03,
-            "seed {seed}: ATE RMSE {} m",
-            sl.ate_rmse_m
-        );
-        assert!(
-            sl.heading_rmse_deg <= 1.0,
-            "seed {seed}: heading RMSE {}°",
-            sl.heading_rmse_deg
-        );
     }
 }
