@@ -29,7 +29,8 @@ pub struct Args {
     start: Option<[f64; 3]>,
     /// Pose source of the daemon: `truth` (the simulator sends ground-truth ODOMETRY, as a
     /// lab's motion capture would) or `slam` (no ground truth is sent; the daemon runs lidar
-    /// SLAM). Default truth: SLAM diverges at the harbour's start (issue 10).
+    /// SLAM). Default truth: with SLAM the harbour berths along parallel walls dock less often
+    /// (issue 10).
     #[arg(long, value_name = "truth|slam", default_value = "truth")]
     pose: String,
     /// Thrust allocation mode: fixed, 1, 2, 3 or 4.
