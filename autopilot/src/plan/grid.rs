@@ -202,13 +202,13 @@ impl Planner {
         if !(from.x_m.is_finite() && from.y_m.is_finite() && to.is_finite()) {
             return Err(PlanError::NonFinite);
         }
-        let (_, g, _) = endpoints(cost, (from.x_m, from.y_m), (to.x_m, to.y_m))?;
-        let goal_unknown = cost.class(g) == CellClass::Unknown;
-        match self.plan_with(cost, from, to, goal_unknown) {
+        let ends = endpoints(cost, (from.x_m, from.y_m), (to.x_m, to.y_m))?;
+        let goal_unknown = cost.class(ends.1) == CellClass::Unknown;
+        match self.plan_with(cost, from, to, ends, goal_unknown) {
             Err(PlanError::Unreachable)
                 if !goal_unknown && self.params.unknown_when_unreachable =>
             {
-                let mut path = self.plan_with(cost, from, to, true)?;
+                let mut path = self.plan_with(cost, from, to, ends, true)?;
                 path.unknown_fallback = true;
                 Ok(path)
             }
@@ -216,15 +216,16 @@ impl Planner {
         }
     }
 
-    /// [`Planner::plan`] with unknown cells allowed or not.
+    /// [`Planner::plan`] between the checked `endpoints` (start and goal cells, allowed
+    /// clearance) with unknown cells allowed or not.
     fn plan_with(
         &mut self,
         cost: &CostMap,
         from: PoseNed,
         to: PointNed,
+        (s, g, d_allow): (usize, usize, f64),
         through_unknown: bool,
     ) -> Result<Path, PlanError> {
-        let (s, g, d_allow) = endpoints(cost, (from.x_m, from.y_m), (to.x_m, to.y_m))?;
         let weights = Weights {
             cost,
             d_allow_m: d_allow,
