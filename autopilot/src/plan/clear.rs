@@ -40,25 +40,32 @@ pub fn still_clear(map: &OccupancyMap, params: &CostParams, from: PoseNed, path:
         let mut best: Option<f64> = None;
         for dr in -reach..=reach {
             for dc in -reach..=reach {
+                let d2 = (dr * dr + dc * dc) as f64;
+                // A detection's distance, the smallest this neighbour can give: skip it
+                // before reading the map when even that cannot count (the test is monotone).
+                let nearer = if margin_cells > 0.0 {
+                    let d = (d2.sqrt() - margin_cells).max(0.0);
+                    d * d
+                } else {
+                    d2
+                };
+                let out = |x: f64| (x >= r2 && x > 0.0) || best.is_some_and(|b| b <= x);
                 let (nr, nc) = (r + dr, c + dc);
-                if nr < 0 || nc < 0 || nr >= rows as isize || nc >= cols as isize {
+                if out(nearer) || nr < 0 || nc < 0 || nr >= rows as isize || nc >= cols as isize {
                     continue;
                 }
                 let n = nr as usize * cols + nc as usize;
-                let d2 = (dr * dr + dc * dc) as f64;
                 // The cost map's arithmetic exactly (a detection wins over a lidar hit).
                 let d2 = if margin_cells > 0.0 && map.unexplained_detection(n) {
-                    let d = (d2.sqrt() - margin_cells).max(0.0);
-                    d * d
+                    nearer
                 } else if map.is_obstacle(n) {
                     d2
                 } else {
                     continue;
                 };
-                if (d2 >= r2 && d2 > 0.0) || best.is_some_and(|b| b <= d2) {
-                    continue;
+                if !out(d2) {
+                    best = Some(d2);
                 }
-                best = Some(d2);
             }
         }
         best

@@ -434,9 +434,7 @@ pub fn run(s: &Scenario, progress: &mut dyn FnMut(&Progress<'_>)) -> Result<RunO
         notes,
         slam: slam.as_ref().map(SlamSource::summary),
     };
-    let slam_revolutions = slam
-        .as_ref()
-        .map_or_else(Vec::new, |s| s.revolutions().to_vec());
+    let slam_revolutions = slam.map_or_else(Vec::new, SlamSource::into_revolutions);
     Ok(RunOutput {
         report,
         trace,

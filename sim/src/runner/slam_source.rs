@@ -123,6 +123,12 @@ impl SlamSource {
         &self.revolutions
     }
 
+    /// Every revolution of the run, taken out at its end.
+    #[must_use]
+    pub fn into_revolutions(self) -> Vec<Revolution> {
+        self.revolutions
+    }
+
     /// The SLAM state (its map levels, pose and counters).
     #[must_use]
     pub fn slam(&self) -> &Slam {
