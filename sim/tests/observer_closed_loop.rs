@@ -68,10 +68,7 @@ fn observer_rms_error_with_noisy_pose_at_20_hz_and_the_boat_still_settles() {
                 truth.psi_rad + sigma_rad * gaussian(&mut rng),
             );
             // A rare Gaussian tail beyond the 99.9 % gate is rejected and counted; fine.
-            let _ = obs.update(PoseMeasurement {
-                stamp: now,
-                pose: z,
-            });
+            let _ = obs.update(PoseMeasurement::new(now, z));
             if k >= 200 {
                 raw_pos += z.distance_m(truth).powi(2);
             }

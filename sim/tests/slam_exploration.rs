@@ -2,9 +2,9 @@
 //! (lidar noise on, the autopilot steered by the SLAM pose alone) for 90 s, over three seeds.
 //!
 //! Asserted: no divergence, heading RMSE ≤ 1° (the target) and ATE RMSE ≤ 2 cm per run
-//! (the 3 cm, with margin). Seeds 1-3 give 13.3, 11.9 and 13.6 mm (heading RMSE 0.08,
-//! 0.12, 0.12°) since the matcher reads free cells as unknown (`OccupancyGrid::
-//! interpolate_occupied`; 26.8, 24.7 and 25.3 mm before: the match settled 1-3 cm into walls).
+//! (the 3 cm, with margin). Seeds 1-3 give 13.4, 7.1 and 12.4 mm (heading RMSE 0.12,
+//! 0.09, 0.08°) with the point-to-line finish (2026-12-22; 13.3, 11.9 and 13.6 mm before it, and
+//! 26.8, 24.7 and 25.3 mm before the matcher read free cells as unknown). Seeds 1-20: 2.6-17.9 mm.
 //! The error is largest (3-4 cm) along the basin's 13 m length where neither end wall is within
 //! the lidar's 6 m (only the side walls and two small obstacles fix the position along it).
 

@@ -1,24 +1,20 @@
 //! Issue 10, a known failure: exploring the bundled harbour for 90 s with `pose = "slam"`.
-//! Over seeds 1-20 (2026-12-21) the ATE RMSE is 22-83 mm and seeds 18 and 19 diverge (0.29 m
-//! off at t = 58.2 s for seed 18). Where the walls within the lidar's 6 m are one straight face
-//! or two parallel ones (the breakwater, the strip south of it), the position along them is
-//! free and the match keeps the observer's prediction (`slam::degeneracy`), so the pose coasts
-//! on the motion model. Traced in the docking bench's harbour-1 (mode 1, seed 2): the model
-//! matches the simulated hull, but the observer's bias state picks up the few revolutions
-//! where the free direction is not detected (the match then slides 1-5 cm along the speckled
-//! faces), and a bias of 0.026 N made the coast 3.6 % fast: 0.27 m off after 8 m along the
-//! strip. Seeds 18 and 19 here are not traced revolution by revolution. The next step is to
-//! give the observer SLAM's covariance (a large variance along the free direction, so such
-//! revolutions cannot pull it), which needs a covariance in `pilot::PoseMeasurement`.
+//! Over seeds 1-20 (2026-12-22, with the point-to-line finish, the fusion noise and the slower
+//! bias) the ATE RMSE is 6-26 mm in 17 seeds; seeds 4, 14 and 20 diverge. Each of those touched
+//! the breakwater's west end at about (4.1-4.3, 5.73) m while turning round it (t = 51-53 s;
+//! with `pose = "truth"` the same seeds have no contact): the stopped hull is not in the motion
+//! model, so the prediction runs on, the matches score poorly and then jump (6-11° in heading).
+//! Before these changes (2026-12-21) seeds 18 and 19 diverged instead, from the observer's bias
+//! drifting along the parallel walls; they now stay within 16 mm.
 //!
 //! `cargo test -p sim --test slam_harbour_explore -- --ignored --nocapture`
 
 mod common;
 
 #[test]
-#[ignore = "known failure of issue 10: along parallel harbour walls SLAM coasts on the observer, whose bias drifts (seeds 18, 19 diverge)"]
+#[ignore = "known failure of issue 10: seeds 4, 14, 20 touch the breakwater's end while turning round it, and SLAM diverges after the contact"]
 fn slam_explores_the_harbour_within_three_centimetres() {
-    for seed in [18, 19] {
+    for seed in [4, 14, 20] {
         let r = common::slam_exploration("harbour", 90.0, seed);
         // Issue 10: ATE RMSE ≤ 3 cm, heading RMSE ≤ 1°, no divergence.
         common::assert_slam_within(seed, &r, 0.03);

@@ -7,6 +7,7 @@
 use super::model::{Cov, State};
 use crate::frames::{ForceBody, PoseNed};
 use crate::time::Instant;
+use nalgebra::Matrix3;
 use std::collections::VecDeque;
 
 /// Nodes kept at most, whatever the horizon (bounds memory and the cost of one replay).
@@ -23,8 +24,8 @@ pub(super) struct Node {
     pub p: Cov,
     /// The applied τ from `t` until the next node (or the present).
     pub tau: ForceBody,
-    /// The accepted measurement fused at `t`.
-    pub measurement: Option<PoseNed>,
+    /// The accepted measurement fused at `t`, with the noise covariance it was fused with.
+    pub measurement: Option<(PoseNed, Matrix3<f64>)>,
 }
 
 /// Nodes in time order, oldest first.

@@ -47,7 +47,7 @@
 //! use autopilot::pilot::PoseMeasurement;
 //! use autopilot::time::Instant;
 //! let mut obs = Observer::new(Default::default(), ObserverParams::default()).unwrap();
-//! obs.update(PoseMeasurement { stamp: Instant::ZERO, pose: PoseNed::new(1.0, 2.0, 0.0) }).unwrap();
+//! obs.update(PoseMeasurement::new(Instant::ZERO, PoseNed::new(1.0, 2.0, 0.0))).unwrap();
 //! obs.predict(Instant::from_secs_f64(1.0), ForceBody::new(1.0, 0.0, 0.0)).unwrap();
 //! let e = obs.estimate().unwrap();
 //! assert!(e.pose.x_m > 1.0 && e.velocity.u_mps > 0.0); // pushed forward for a second
@@ -61,7 +61,7 @@ mod update;
 #[cfg(test)]
 mod tests;
 
-pub use params::{ObserverError, ObserverParams};
+pub use params::{ObserverError, ObserverParams, SLAM_BIAS_SCALE};
 
 use crate::frames::{ForceBody, PoseNed, VelocityBody};
 use crate::pilot::PoseMeasurement;
@@ -182,28 +182,12 @@ impl Observer {
     /// [`ObserverError::InvalidParameter`] for a bad parameter or a vessel whose mass matrix
     /// is not positive.
     pub fn new(vessel: VesselParams, params: ObserverParams) -> Result<Self, ObserverError> {
-        params.validate()?;
-        let m = vessel.mass_matrix();
-        let mut q_c = State::zeros();
-        for i in 0..3 {
-            let mii = m[(i, i)];
-            if !(mii.is_finite() && mii > 0.0) {
-                return Err(ObserverError::InvalidParameter {
-                    name: "vessel mass matrix",
-                    value: mii,
-                    reason: "diagonal must be finite and > 0",
-                });
-            }
-            q_c[i] = params.pose_walk_sigma[i].powi(2);
-            q_c[3 + i] = (params.force_sigma[i] / mii).powi(2);
-            q_c[6 + i] = params.bias_sigma[i].powi(2);
-        }
-        let (sp, sh) = (params.pose_sigma_m, params.heading_sigma_rad);
+        let (q_c, r) = noise_of(&vessel, &params)?;
         Ok(Self {
             vessel,
             params,
             q_c,
-            r: Matrix3::from_diagonal(&nalgebra::Vector3::new(sp * sp, sp * sp, sh * sh)),
+            r,
             filter: None,
             history: History::default(),
             tau: ForceBody::default(),
@@ -217,6 +201,20 @@ impl Observer {
     #[must_use]
     pub fn params(&self) -> &ObserverParams {
         &self.params
+    }
+
+    /// Changes the parameters, keeping the estimate and its covariance (e.g. for another pose
+    /// source, [`ObserverParams::for_slam`]): the new noise applies from the next prediction
+    /// and measurement, the initial uncertainties from the next (re-)initialisation.
+    ///
+    /// # Errors
+    /// [`ObserverError::InvalidParameter`] for a bad parameter; nothing changes then.
+    pub fn retune(&mut self, params: ObserverParams) -> Result<(), ObserverError> {
+        let (q_c, r) = noise_of(&self.vessel, &params)?;
+        self.params = params;
+        self.q_c = q_c;
+        self.r = r;
+        Ok(())
     }
 
     /// The estimate at the filter time (`None` before the first measurement).
@@ -282,7 +280,8 @@ impl Observer {
         if m.stamp > t {
             self.advance(m.stamp, self.tau);
         }
-        let result = self.fuse(m.stamp, z);
+        let r = self.noise_of(&m);
+        let result = self.fuse(m.stamp, z, r);
         match result {
             Ok((d2, late)) => {
                 self.streak = 0;
@@ -343,7 +342,7 @@ impl Observer {
             x,
             p,
             tau: self.tau,
-            measurement: Some(z),
+            measurement: Some((z, self.r)),
         });
         self.advance(self.clock, self.tau);
     }
@@ -394,8 +393,31 @@ impl Observer {
         )
     }
 
-    /// Gates and fuses `z` at `stamp` (not after the filter time): (d², late).
-    fn fuse(&mut self, stamp: Instant, z: PoseNed) -> Result<(f64, bool), ObserverError> {
+    /// The noise covariance to fuse `m` with: its own when it is finite, symmetric (to 1e-9 of
+    /// its largest entry) and positive definite, else the configured one.
+    fn noise_of(&self, m: &PoseMeasurement) -> Matrix3<f64> {
+        let Some(c) = m.covariance else {
+            return self.r;
+        };
+        let r = Matrix3::from_fn(|i, j| c[i][j]);
+        let scale = r.amax();
+        let usable = r.iter().all(|v| v.is_finite())
+            && (r - r.transpose()).amax() <= 1e-9 * scale
+            && r.cholesky().is_some();
+        if usable {
+            r
+        } else {
+            self.r
+        }
+    }
+
+    /// Gates and fuses `z` with noise `r` at `stamp` (not after the filter time): (d², late).
+    fn fuse(
+        &mut self,
+        stamp: Instant,
+        z: PoseNed,
+        r: Matrix3<f64>,
+    ) -> Result<(f64, bool), ObserverError> {
         let Some(f) = self.filter else {
             return Err(ObserverError::Numerical);
         };
@@ -407,16 +429,16 @@ impl Observer {
             }
         };
         if stamp >= f.t {
-            let (y, s, d2) = update::innovation(&f.x, &f.p, &self.r, z)?;
+            let (y, s, d2) = update::innovation(&f.x, &f.p, &r, z)?;
             gate(d2, self.params.gate_chi2)?;
-            let (x, p) = update::correct(&f.x, &f.p, &self.r, &y, &s)?;
+            let (x, p) = update::correct(&f.x, &f.p, &r, &y, &s)?;
             self.filter = Some(Filter { t: f.t, x, p });
             self.history.push(Node {
                 t: f.t,
                 x,
                 p,
                 tau: self.tau,
-                measurement: Some(z),
+                measurement: Some((z, r)),
             });
             return Ok((d2, false));
         }
@@ -427,9 +449,9 @@ impl Observer {
             .ok_or(ObserverError::TooOld { age_s })?;
         let node = *self.history.get(k).ok_or(ObserverError::TooOld { age_s })?;
         let (x, p) = self.propagate(&node.x, &node.p, node.tau, (stamp - node.t).as_secs_f64());
-        let (y, s, d2) = update::innovation(&x, &p, &self.r, z)?;
+        let (y, s, d2) = update::innovation(&x, &p, &r, z)?;
         gate(d2, self.params.gate_chi2)?;
-        let (x, p) = update::correct(&x, &p, &self.r, &y, &s)?;
+        let (x, p) = update::correct(&x, &p, &r, &y, &s)?;
         self.history.insert(
             k + 1,
             Node {
@@ -437,7 +459,7 @@ impl Observer {
                 x,
                 p,
                 tau: node.tau,
-                measurement: Some(z),
+                measurement: Some((z, r)),
             },
         );
         // Re-propagate through the later nodes, re-fusing what they had fused.
@@ -447,9 +469,9 @@ impl Observer {
                 break;
             };
             (x, p) = self.propagate(&x, &p, pn.tau, (n.t - pn.t).as_secs_f64());
-            if let Some(zj) = n.measurement {
-                if let Ok((y, s, _)) = update::innovation(&x, &p, &self.r, zj) {
-                    if let Ok(c) = update::correct(&x, &p, &self.r, &y, &s) {
+            if let Some((zj, rj)) = n.measurement {
+                if let Ok((y, s, _)) = update::innovation(&x, &p, &rj, zj) {
+                    if let Ok(c) = update::correct(&x, &p, &rj, &y, &s) {
                         (x, p) = c;
                     }
                 }
@@ -465,4 +487,31 @@ impl Observer {
         self.filter = Some(Filter { t: f.t, x, p });
         Ok((d2, true))
     }
+}
+
+/// The process noise densities (diagonal of Q_c) and the default measurement covariance R of
+/// `params` for `vessel`.
+fn noise_of(
+    vessel: &VesselParams,
+    params: &ObserverParams,
+) -> Result<(State, Matrix3<f64>), ObserverError> {
+    params.validate()?;
+    let m = vessel.mass_matrix();
+    let mut q_c = State::zeros();
+    for i in 0..3 {
+        let mii = m[(i, i)];
+        if !(mii.is_finite() && mii > 0.0) {
+            return Err(ObserverError::InvalidParameter {
+                name: "vessel mass matrix",
+                value: mii,
+                reason: "diagonal must be finite and > 0",
+            });
+        }
+        q_c[i] = params.pose_walk_sigma[i].powi(2);
+        q_c[3 + i] = (params.force_sigma[i] / mii).powi(2);
+        q_c[6 + i] = params.bias_sigma[i].powi(2);
+    }
+    let (sp, sh) = (params.pose_sigma_m, params.heading_sigma_rad);
+    let r = Matrix3::from_diagonal(&nalgebra::Vector3::new(sp * sp, sp * sp, sh * sh));
+    Ok((q_c, r))
 }

@@ -54,7 +54,29 @@ impl Default for ObserverParams {
     }
 }
 
+/// How much slower the bias may be learned and change with SLAM as the pose source
+/// ([`ObserverParams::for_slam`]).
+pub const SLAM_BIAS_SCALE: f64 = 0.1;
+
 impl ObserverParams {
+    /// The parameters for SLAM as the pose source: the bias's initial uncertainty and random
+    /// walk scaled by [`SLAM_BIAS_SCALE`] (0.03 N initially, 0.002 N/√s). With external
+    /// positioning every direction is measured and a current is learned in seconds; SLAM leaves
+    /// directions free for tens of seconds (a corridor between parallel quays), where the bias
+    /// is not observable, and what it learned from the matches' noise just before (a few
+    /// millinewtons) then carries the pose off at millimetres per second. A real current is
+    /// still learned, over about a minute instead of seconds. Docking bench with SLAM (n = 60,
+    /// fixed / mode 1, 2026-12-22): seed 1 98 / 98 % with, 88 / 88 % without; seed 1000
+    /// 95 / 98 % with, 83 / 88 % without.
+    #[must_use]
+    pub fn for_slam(self) -> Self {
+        Self {
+            bias_sigma: self.bias_sigma.map(|v| v * SLAM_BIAS_SCALE),
+            initial_bias_sigma: self.initial_bias_sigma.map(|v| v * SLAM_BIAS_SCALE),
+            ..self
+        }
+    }
+
     /// Checks every value.
     ///
     /// # Errors

@@ -104,10 +104,7 @@ fn converges_on_a_noisy_straight_run() {
         if k % 5 == 0 {
             let z = noisy(truth.pose(), &mut rng, sm, sr);
             // Gaussian noise at the modelled σ: at most a rare gate rejection is expected.
-            let _ = obs.update(PoseMeasurement {
-                stamp: at(k),
-                pose: z,
-            });
+            let _ = obs.update(PoseMeasurement::new(at(k), z));
         }
         if k >= 500 {
             let (p, h, v) = errors(&obs.estimate().unwrap(), &truth);
@@ -146,10 +143,7 @@ fn steady_run(seconds: f64) -> (Observer, Truth, ChaCha8Rng, u64) {
         obs.predict(at(k), tau).unwrap();
         if k % 5 == 0 {
             let z = noisy(truth.pose(), &mut rng, 0.01, 0.5f64.to_radians());
-            let _ = obs.update(PoseMeasurement {
-                stamp: at(k),
-                pose: z,
-            });
+            let _ = obs.update(PoseMeasurement::new(at(k), z));
         }
         truth.step(tau, 0.02);
     }
@@ -166,10 +160,7 @@ fn rejects_an_outlier_jump_and_bad_numbers() {
     // A 1 m jump east (a SLAM mismatch): rejected by the gate, estimate untouched.
     let p = truth.pose();
     let jump = PoseNed::new(p.x_m, p.y_m + 1.0, p.psi_rad);
-    let r = obs.update(PoseMeasurement {
-        stamp: at(k),
-        pose: jump,
-    });
+    let r = obs.update(PoseMeasurement::new(at(k), jump));
     assert!(
         matches!(r, Err(ObserverError::Gated { d2, .. }) if d2 > 100.0),
         "{r:?}"
@@ -177,17 +168,11 @@ fn rejects_an_outlier_jump_and_bad_numbers() {
     assert_eq!(obs.counters().gated, gated0 + 1);
     assert_eq!(obs.estimate().unwrap(), before);
     // The next good measurement is fused.
-    let r = obs.update(PoseMeasurement {
-        stamp: at(k),
-        pose: p,
-    });
+    let r = obs.update(PoseMeasurement::new(at(k), p));
     assert!(matches!(r, Ok(UpdateOutcome::Fused { .. })), "{r:?}");
     // NaN in a measurement or in the thrust: rejected, counted, the estimate stays finite.
     let nan = PoseNed::new(f64::NAN, 0.0, 0.0);
-    let r = obs.update(PoseMeasurement {
-        stamp: at(k),
-        pose: nan,
-    });
+    let r = obs.update(PoseMeasurement::new(at(k), nan));
     assert_eq!(r, Err(ObserverError::NonFiniteMeasurement));
     let r = obs.predict(at(k + 1), ForceBody::new(f64::NAN, 0.0, 0.0));
     assert_eq!(r, Err(ObserverError::NonFiniteThrust));
@@ -212,10 +197,7 @@ fn a_jump_that_persists_resets_the_filter() {
             // The pose source is now 0.8 m off, for good.
             let p = noisy(truth.pose(), &mut rng, 0.01, 0.5f64.to_radians());
             let z = PoseNed::new(p.x_m + 0.8, p.y_m, p.psi_rad);
-            outcomes.push(obs.update(PoseMeasurement {
-                stamp: at(k),
-                pose: z,
-            }));
+            outcomes.push(obs.update(PoseMeasurement::new(at(k), z)));
         }
         truth.step(tau, 0.02);
     }
@@ -257,10 +239,7 @@ fn heading_wraps_through_plus_minus_pi() {
         obs.predict(at(k), tau).unwrap();
         if k % 5 == 0 {
             let z = noisy(truth.pose(), &mut rng, 0.01, sr);
-            match obs.update(PoseMeasurement {
-                stamp: at(k),
-                pose: z,
-            }) {
+            match obs.update(PoseMeasurement::new(at(k), z)) {
                 Ok(UpdateOutcome::Fused { d2, .. }) | Err(ObserverError::Gated { d2, .. }) => {
                     d2s.push(d2);
                 }
@@ -334,10 +313,7 @@ fn late_run(honest: bool) -> (f64, ObserverCounters) {
         }
         if k % 5 == 0 {
             let z = noisy(truth.pose(), &mut rng, 0.01, 0.5f64.to_radians());
-            queue.push_back(PoseMeasurement {
-                stamp: now,
-                pose: z,
-            });
+            queue.push_back(PoseMeasurement::new(now, z));
         }
         if k > 500 {
             let (p, _, _) = errors(&obs.estimate().unwrap(), &truth);
@@ -379,20 +355,14 @@ fn out_of_order_and_too_old_measurements() {
     // Two late measurements arriving newest first: both fused.
     let p = truth.pose();
     for back in [60_000u64, 120_000] {
-        let m = PoseMeasurement {
-            stamp: Instant::from_micros(now.as_micros() - back),
-            pose: p,
-        };
+        let m = PoseMeasurement::new(Instant::from_micros(now.as_micros() - back), p);
         assert!(matches!(
             obs.update(m),
             Ok(UpdateOutcome::Fused { late: true, .. })
         ));
     }
     // One stamped 1 s ago, beyond the 0.5 s history: rejected.
-    let old = PoseMeasurement {
-        stamp: Instant::from_micros(now.as_micros() - 1_000_000),
-        pose: p,
-    };
+    let old = PoseMeasurement::new(Instant::from_micros(now.as_micros() - 1_000_000), p);
     assert!(
         matches!(obs.update(old), Err(ObserverError::TooOld { age_s }) if (age_s - 1.0).abs() < 1e-9)
     );
@@ -412,10 +382,7 @@ fn estimates_a_constant_current() {
         obs.predict(at(k), ForceBody::default()).unwrap();
         if k % 5 == 0 {
             let z = noisy(truth.pose(), &mut rng, 0.01, 0.5f64.to_radians());
-            let _ = obs.update(PoseMeasurement {
-                stamp: at(k),
-                pose: z,
-            });
+            let _ = obs.update(PoseMeasurement::new(at(k), z));
         }
         truth.step(ForceBody::default(), 0.02);
     }
@@ -452,4 +419,77 @@ fn bad_parameters_are_named() {
             ..
         })
     ));
+}
+
+/// An observer at rest at the origin after one measurement, predicted 0.2 s on.
+fn at_rest() -> Observer {
+    let mut obs = Observer::new(VesselParams::default(), ObserverParams::default()).unwrap();
+    obs.update(PoseMeasurement::new(Instant::ZERO, PoseNed::default()))
+        .unwrap();
+    obs.predict(Instant::from_secs_f64(0.2), ForceBody::default())
+        .unwrap();
+    obs
+}
+
+#[test]
+fn a_measurement_noisy_along_one_direction_moves_the_estimate_little_along_it() {
+    let z = PoseNed::new(0.02, 0.02, 0.0);
+    let stamp = Instant::from_secs_f64(0.2);
+    let mut plain = at_rest();
+    plain.update(PoseMeasurement::new(stamp, z)).unwrap();
+    let mut own = at_rest();
+    // 1 cm in x (the default), 30 cm in y.
+    let c = [[1e-4, 0.0, 0.0], [0.0, 0.09, 0.0], [0.0, 0.0, 7.6e-5]];
+    own.update(PoseMeasurement {
+        covariance: Some(c),
+        ..PoseMeasurement::new(stamp, z)
+    })
+    .unwrap();
+    let (p, o) = (plain.estimate().unwrap().pose, own.estimate().unwrap().pose);
+    // Along x both move alike (to 0.1 mm); along y the noisy one moves under a tenth as far.
+    assert!((p.x_m - o.x_m).abs() < 1e-4, "{p:?} vs {o:?}");
+    assert!(o.y_m.abs() < 0.1 * p.y_m.abs(), "{p:?} vs {o:?}");
+}
+
+#[test]
+fn an_unusable_measurement_covariance_falls_back_to_the_configured_noise() {
+    let z = PoseNed::new(0.02, -0.01, 0.01);
+    let stamp = Instant::from_secs_f64(0.2);
+    let mut plain = at_rest();
+    plain.update(PoseMeasurement::new(stamp, z)).unwrap();
+    let bad = [
+        [[f64::NAN, 0.0, 0.0], [0.0, 1e-4, 0.0], [0.0, 0.0, 1e-4]],
+        // Not positive definite.
+        [[1e-4, 0.0, 0.0], [0.0, -1e-4, 0.0], [0.0, 0.0, 1e-4]],
+        // Not symmetric.
+        [[1e-4, 5e-5, 0.0], [0.0, 1e-4, 0.0], [0.0, 0.0, 1e-4]],
+    ];
+    for c in bad {
+        let mut obs = at_rest();
+        obs.update(PoseMeasurement {
+            covariance: Some(c),
+            ..PoseMeasurement::new(stamp, z)
+        })
+        .unwrap();
+        assert_eq!(obs.estimate(), plain.estimate(), "{c:?}");
+    }
+}
+
+#[test]
+fn retuning_keeps_the_estimate_and_refuses_bad_parameters() {
+    let mut obs = at_rest();
+    let before = obs.estimate();
+    let slam = ObserverParams::default().for_slam();
+    assert!((slam.bias_sigma[0] - 0.02 * SLAM_BIAS_SCALE).abs() < 1e-15);
+    assert!((slam.initial_bias_sigma[1] - 0.3 * SLAM_BIAS_SCALE).abs() < 1e-15);
+    assert_eq!(slam.pose_sigma_m, ObserverParams::default().pose_sigma_m);
+    obs.retune(slam).unwrap();
+    assert_eq!(obs.estimate(), before);
+    assert_eq!(obs.params(), &slam);
+    let bad = ObserverParams {
+        pose_sigma_m: -1.0,
+        ..slam
+    };
+    assert!(obs.retune(bad).is_err());
+    assert_eq!(obs.params(), &slam);
 }

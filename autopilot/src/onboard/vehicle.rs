@@ -38,6 +38,9 @@ const INFO: u8 = 6;
 /// The pilot behind the GCS link.
 pub struct PilotVehicle {
     pilot: Pilot,
+    /// The observer's parameters for external positioning (SLAM uses their
+    /// [`crate::observer::ObserverParams::for_slam`]).
+    observer_params: crate::observer::ObserverParams,
     plans: Plans,
     origin: Option<FlatEarth>,
     home: PointNed,
@@ -87,6 +90,7 @@ impl PilotVehicle {
     pub fn new(mut pilot: Pilot, plans: Plans, home: PointNed, thrust_max_n: f64) -> Self {
         pilot.replace_tasks(Vec::new());
         Self {
+            observer_params: *pilot.observer().params(),
             pilot,
             plans,
             origin: None,
@@ -132,6 +136,9 @@ impl PilotVehicle {
     pub fn set_pose_source(&mut self, source: PoseSource) {
         match (source, self.slam.is_some()) {
             (PoseSource::Slam, false) => {
+                // The parameters were validated when the pilot was built; scaling keeps them
+                // valid, so this cannot fail.
+                let _ = self.pilot.retune_observer(self.observer_params.for_slam());
                 self.slam = Some(OnboardSlam::new(
                     self.slam_start,
                     crate::slam::SlamConfig::default(),
@@ -143,6 +150,7 @@ impl PilotVehicle {
             }
             (PoseSource::External, true) => {
                 self.slam = None;
+                let _ = self.pilot.retune_observer(self.observer_params);
                 self.text(INFO, "Pose: source is external positioning over MAVLink");
             }
             _ => {}
@@ -655,7 +663,7 @@ impl Vehicle for PilotVehicle {
             return;
         }
         let stamp = Instant::from_secs_f64(received.as_secs_f64() * self.clock_scale);
-        PilotVehicle::measure_pose(self, PoseMeasurement { stamp, pose });
+        PilotVehicle::measure_pose(self, PoseMeasurement::new(stamp, pose));
     }
 }
 
@@ -684,10 +692,7 @@ mod tests {
     }
 
     fn pose(v: &mut PilotVehicle, t: f64, x: f64) {
-        v.measure_pose(PoseMeasurement {
-            stamp: at(t),
-            pose: PoseNed::new(x, 5.0, 0.0),
-        });
+        v.measure_pose(PoseMeasurement::new(at(t), PoseNed::new(x, 5.0, 0.0)));
     }
 
     fn texts(v: &mut PilotVehicle) -> Vec<String> {

@@ -179,6 +179,14 @@ impl Pilot {
         &self.vessel
     }
 
+    /// Changes the observer's parameters, keeping its estimate ([`Observer::retune`]).
+    ///
+    /// # Errors
+    /// [`ObserverError::InvalidParameter`] for a bad parameter; nothing changes then.
+    pub fn retune_observer(&mut self, params: ObserverParams) -> Result<(), ObserverError> {
+        self.observer.retune(params)
+    }
+
     /// The observer (its estimate and counters of rejected inputs).
     #[must_use]
     pub fn observer(&self) -> &Observer {

@@ -13,6 +13,24 @@ pub struct PoseMeasurement {
     pub stamp: Instant,
     /// The measured pose.
     pub pose: PoseNed,
+    /// Its noise covariance over [x, y, ψ] [m², m·rad, rad²], when the source knows it (SLAM
+    /// along directions its scan barely constrains); `None`: the observer's configured noise
+    /// ([`crate::observer::ObserverParams::pose_sigma_m`], `heading_sigma_rad`). One that is not
+    /// finite, symmetric and positive definite is not used (the configured noise is).
+    #[serde(default)]
+    pub covariance: Option<[[f64; 3]; 3]>,
+}
+
+impl PoseMeasurement {
+    /// A measurement with the observer's configured noise.
+    #[must_use]
+    pub const fn new(stamp: Instant, pose: PoseNed) -> Self {
+        Self {
+            stamp,
+            pose,
+            covariance: None,
+        }
+    }
 }
 
 /// Inputs of one control cycle: whatever arrived since the previous cycle.

@@ -410,12 +410,7 @@ mod tests {
         let mut pilot = Pilot::new(cfg).expect("pilot");
         // Poses moving north at 0.3 m/s for 3 s (external positioning at 50 Hz).
         let pose_at = |k: u32| PoseNed::new(10.0 + 0.3 * f64::from(k) * 0.02, 10.0, 0.0);
-        let measured = |now: Instant, k: u32| {
-            Some(PoseMeasurement {
-                stamp: now,
-                pose: pose_at(k),
-            })
-        };
+        let measured = |now: Instant, k: u32| Some(PoseMeasurement::new(now, pose_at(k)));
         let mut last = None;
         for k in 0..150 {
             let now = Instant::from_secs_f64(f64::from(k) * 0.02);

@@ -4,11 +4,13 @@
 //! map set-up for a chart ([`slam_map`]), the observer's prediction as SLAM's odometry hint
 //! ([`hint`]) and the names of SLAM's outcomes. Pure: no IO, no clock.
 
+pub mod fusion;
 pub mod hint;
 pub mod slam_map;
 pub mod source;
 pub mod tracker;
 
+pub use fusion::slam_measurement;
 pub use hint::observer_hint;
 pub use slam_map::{map_geometry, MAP_MARGIN_M, SLAM_RESOLUTION_M};
 pub use source::PoseSource;

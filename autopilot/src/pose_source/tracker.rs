@@ -144,6 +144,7 @@ impl SlamTracker {
                     status: Status::TooFewBeams,
                     map_updated: false,
                     free_directions: 0,
+                    constraint: None,
                 },
                 event: None,
             };
@@ -163,10 +164,7 @@ impl SlamTracker {
             lost_s: t.saturating_since(since).as_secs_f64(),
         });
         Revolution {
-            measurement: Some(PoseMeasurement {
-                stamp: t,
-                pose: outcome.pose,
-            }),
+            measurement: Some(super::slam_measurement(t, &outcome)),
             outcome,
             event,
         }

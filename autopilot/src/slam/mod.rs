@@ -10,21 +10,31 @@
 //! along it), found from the scan's own normals ([`degeneracy`]), the step is zero, so the pose
 //! stays at the prediction (the odometry hint, else the last motion repeated); only the points
 //! that fall on surfaces the map already knows count there (a wall just come into range has
-//! nothing to be matched against yet). The map is
+//! nothing to be matched against yet). The grid match is then finished point-to-line against
+//! the endpoint centroids of the finest cells ([`surfels`], [`SlamConfig::point_to_line`]),
+//! because a grid places a wall only to within a cell and the grid match is biased by up to
+//! half of one (noise-free synthetic room: 36 mm RMSE from a perfect prediction, 0.2 mm with
+//! the refinement); that final match also weighs the prediction a little
+//! ([`SlamConfig::prediction_weight`]). The map is
 //! updated only after the pose moved [`SlamConfig::map_update_distance_m`] or turned
 //! [`SlamConfig::map_update_angle_rad`]. Every revolution returns an [`Outcome`] with a
-//! covariance from the Hessian and a [`Status`]: a poor match score or a jump beyond a bound
+//! covariance from the Hessian, how the scan constrained each direction ([`ScanConstraint`],
+//! which the pose source turns into the measurement noise the observer fuses the pose with)
+//! and a [`Status`]: a poor match score or a jump beyond a bound
 //! is reported (and not trusted) rather than silently accepted; the failsafes read it.
 //!
 //! Pure core: no IO, no clock. The scenario runner's `pose = "slam"` (sim crate,
-//! `runner::slam_source`) feeds it each lidar revolution; the daemon does not use it yet.
+//! `runner::slam_source`) and the daemon's `POSE_SOURCE = 1` (`crate::pose_source`) feed it
+//! each lidar revolution.
 
 mod correlative;
 mod degeneracy;
 mod grid;
 mod matcher;
+mod surfels;
 
 pub use correlative::{correlative_match, CorrelativeWindow};
+pub use degeneracy::{ScanConstraint, WEAK_SHARE, WEAK_SHARE_WITH_ODOMETRY};
 pub use grid::{LogOddsParams, OccupancyGrid};
 
 use crate::frames::{wrap_pi, PoseNed};
@@ -57,6 +67,13 @@ pub struct SlamConfig {
     pub max_jump_rad: f64,
     /// Predict the next pose by repeating the last motion (no odometry hint given).
     pub constant_velocity: bool,
+    /// Finish each match point-to-line against the endpoint centroids of the finest cells
+    /// ([`surfels`]): sub-cell accurate where the grid match is biased by up to half a cell.
+    pub point_to_line: bool,
+    /// Weight of the prediction in that final match, in points' worth of information along
+    /// each direction (≥ 0; 0 ignores it): it keeps a direction that only a few points
+    /// constrain near the prediction.
+    pub prediction_weight: f64,
     /// Log-odds update of hits and passes.
     pub log_odds: LogOddsParams,
 }
@@ -73,6 +90,8 @@ impl Default for SlamConfig {
             max_jump_m: 0.5,
             max_jump_rad: 0.5,
             constant_velocity: true,
+            point_to_line: true,
+            prediction_weight: 3.0,
             log_odds: LogOddsParams::default(),
         }
     }
@@ -151,6 +170,10 @@ pub struct Outcome {
     /// Pose directions the scan did not constrain, 0-3 ([`degeneracy`]): along them the pose
     /// is the prediction. 0 when the revolution was not matched.
     pub free_directions: usize,
+    /// How the scan constrained each pose direction (what a filter fusing the pose should
+    /// trust it with, [`ScanConstraint::fusion_covariance`]); `None` when the revolution was
+    /// not matched or had too few usable normals to say.
+    pub constraint: Option<ScanConstraint>,
 }
 
 /// Counters since start, for the status report.
@@ -171,6 +194,7 @@ pub struct SlamCounters {
 pub struct Slam {
     config: SlamConfig,
     levels: Vec<OccupancyGrid>,
+    surfels: surfels::Surfels,
     pose: PoseNed,
     /// Last accepted motion [dx, dy, dψ] (world frame) for the constant-velocity prediction.
     last_motion: [f64; 3],
@@ -249,6 +273,8 @@ impl Slam {
             (0.0..=1.0).contains(&c.min_score),
             "0 to 1",
         )?;
+        let w = c.prediction_weight;
+        check("prediction_weight", w, w >= 0.0, "≥ 0")?;
         check("max_jump_m", c.max_jump_m, c.max_jump_m > 0.0, "> 0 m")?;
         check(
             "max_jump_rad",
@@ -274,6 +300,7 @@ impl Slam {
         Ok(Self {
             config,
             levels,
+            surfels: surfels::Surfels::new(geometry),
             pose: PoseNed::default(),
             last_motion: [0.0; 3],
             last_map_pose: None,
@@ -350,10 +377,17 @@ impl Slam {
                 status: Status::Initialised,
                 map_updated: true,
                 free_directions: 0,
+                constraint: None,
             };
         }
         let known = self.known_weights(&points, prediction);
-        let weak = degeneracy::weak_directions(&points, &known, prediction.psi_rad);
+        let weak_share = if hint.is_some() {
+            WEAK_SHARE_WITH_ODOMETRY
+        } else {
+            WEAK_SHARE
+        };
+        let constraint = degeneracy::constraint(&points, &known, prediction.psi_rad, weak_share);
+        let weak = constraint.map_or_else(Vec::new, |c| c.weak());
         let Some((estimate, n)) = self.gauss_newton(&points, prediction, &weak) else {
             return self.fail(prediction, Status::Degenerate, 0.0);
         };
@@ -387,6 +421,7 @@ impl Slam {
             status: Status::Tracked,
             map_updated,
             free_directions: weak.len(),
+            constraint,
         }
     }
 
@@ -431,6 +466,21 @@ impl Slam {
             estimate =
                 matcher::gauss_newton(grid, points_body, estimate, self.config.iterations, weak)?;
         }
+        if self.config.point_to_line {
+            let normals = surfels::body_normals(points_body);
+            // Without enough centroids yet (the first revolutions) the grid match stands.
+            if let Some(refined) = surfels::refine(
+                &self.surfels,
+                points_body,
+                &normals,
+                estimate,
+                weak,
+                start,
+                self.config.prediction_weight,
+            ) {
+                estimate = refined;
+            }
+        }
         Some((
             estimate,
             matcher::normal_equations(&self.levels[0], points_body, estimate),
@@ -447,6 +497,7 @@ impl Slam {
             status,
             map_updated: false,
             free_directions: 0,
+            constraint: None,
         }
     }
 
@@ -461,6 +512,7 @@ impl Slam {
         for grid in &mut self.levels {
             grid.integrate([pose.x_m, pose.y_m], &ends, self.config.log_odds);
         }
+        self.surfels.add(&ends);
         self.last_map_pose = Some(pose);
         self.counters.map_updates += 1;
     }

@@ -56,10 +56,12 @@ fn scan_at(pose: PoseNed) -> Scan {
 }
 
 fn room_slam(start: PoseNed) -> Slam {
+    room_slam_with(SlamConfig::default(), start)
+}
+
+fn room_slam_with(config: SlamConfig, start: PoseNed) -> Slam {
     let g = GridGeometry::new(140, 120, 0.05, [-0.5, -0.5]);
-    Slam::new(SlamConfig::default(), g)
-        .unwrap()
-        .with_initial_pose(start)
+    Slam::new(config, g).unwrap().with_initial_pose(start)
 }
 
 #[test]
@@ -113,8 +115,15 @@ fn single_match_converges_from_ten_centimetres_and_three_degrees() {
         (-0.07, 0.07, 3.0),
         (0.07, 0.07, -3.0),
     ] {
-        let mut slam = room_slam(truth);
+        // Without the prediction's weight, which pulls towards a wrong start (below).
+        let unweighted = SlamConfig {
+            prediction_weight: 0.0,
+            ..Default::default()
+        };
+        let mut slam = room_slam_with(unweighted, truth);
         slam.update(&scan_at(truth), None);
+        let mut weighted = room_slam(truth);
+        weighted.update(&scan_at(truth), None);
         let offset = PoseNed::new(
             truth.x_m + dx,
             truth.y_m + dy,
@@ -123,6 +132,14 @@ fn single_match_converges_from_ten_centimetres_and_three_degrees() {
         let mut at_truth = slam.clone();
         let out = slam.update(&scan_at(truth), Some(offset));
         let reference = at_truth.update(&scan_at(truth), Some(truth));
+        // The default weight (3 points' worth) costs at most 3 mm from a 10 cm wrong start.
+        let pulled = weighted.update(&scan_at(truth), Some(offset));
+        assert!(
+            pulled.pose.distance_m(reference.pose) < 0.003,
+            "{:?} vs {:?}",
+            pulled.pose,
+            reference.pose
+        );
         assert_eq!(out.status, Status::Tracked, "{out:?}");
         // Converges to the same minimum as a match started at the truth (2 mm, 0.05°)…
         assert!(
@@ -132,9 +149,10 @@ fn single_match_converges_from_ten_centimetres_and_three_degrees() {
             reference.pose
         );
         assert!(wrap_pi(out.pose.psi_rad - reference.pose.psi_rad).abs() < 0.05f64.to_radians());
-        // … which a one-revolution map at 5 cm cells puts within 3.5 cm and 0.3° of the truth.
+        // … which the point-to-line finish puts within 5 mm and 0.3° of the truth (the grid
+        // match alone: 3.5 cm, half a 5 cm cell, on a one-revolution map).
         assert!(
-            out.pose.distance_m(truth) < 0.035,
+            out.pose.distance_m(truth) < 0.005,
             "{:?} vs {truth:?}",
             out.pose
         );
@@ -142,7 +160,10 @@ fn single_match_converges_from_ten_centimetres_and_three_degrees() {
             wrap_pi(out.pose.psi_rad - truth.psi_rad).abs() < 0.3f64.to_radians(),
             "{out:?}"
         );
-        assert!(out.score > 0.5, "score {}", out.score);
+        // The score reads the grid, whose occupied cells lie beside the surface, not on it: at
+        // the true pose about half the endpoints fall in them (0.38 here), well above the
+        // failure bound `min_score` (0.2).
+        assert!(out.score > 0.3, "score {}", out.score);
         // The covariance is positive definite and small (< 1 cm² in x, y).
         assert!(out.covariance.cholesky().is_some());
         assert!(
@@ -245,6 +266,16 @@ fn bad_configuration_is_a_typed_error() {
             ..
         }
     ));
+    assert!(matches!(
+        bad(SlamConfig {
+            prediction_weight: -1.0,
+            ..Default::default()
+        }),
+        SlamError::Parameter {
+            name: "prediction_weight",
+            ..
+        }
+    ));
     let empty = GridGeometry::new(0, 10, 0.05, [0.0, 0.0]);
     assert!(matches!(
         Slam::new(SlamConfig::default(), empty),
@@ -322,4 +353,74 @@ fn surfaces_the_map_does_not_know_yet_leave_the_lone_wall_degenerate() {
     slam.integrate(truth, &full);
     let known = slam.known_weights(&full, truth);
     assert!(degeneracy::weak_directions(&full, &known, truth.psi_rad).is_empty());
+}
+
+/// Range noise like the simulator's lidar (σ = 2 mm + 0.5 % of range), from a seeded
+/// generator so that the test is deterministic.
+fn noisy(mut scan: Scan, seed: u64) -> Scan {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    for b in &mut scan.beams {
+        if let Some(r) = b.range_m.as_mut() {
+            // Box–Muller.
+            let (u, v): (f64, f64) = (rng.random::<f64>().max(1e-12), rng.random());
+            let z = (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos();
+            *r += z * (0.002 + 0.005 * *r);
+        }
+    }
+    scan
+}
+
+/// Tracks the room along a curve, every revolution given the true pose as its prediction:
+/// the position RMSE over revolutions 1-59 [m].
+fn tracking_rmse_from_perfect_predictions(config: SlamConfig, noise: bool) -> f64 {
+    let start = PoseNed::new(2.0, 2.0, 0.3);
+    let g = GridGeometry::new(140, 120, 0.05, [-0.5, -0.5]);
+    let mut slam = Slam::new(config, g).unwrap().with_initial_pose(start);
+    let mut sum = 0.0;
+    for i in 0..60u32 {
+        let t = f64::from(i) * 0.05;
+        let truth = PoseNed::new(2.0 + 0.4 * t, 2.0 + 0.2 * t.sin(), 0.3 + 0.2 * t);
+        let scan = if noise {
+            noisy(scan_at(truth), u64::from(i))
+        } else {
+            scan_at(truth)
+        };
+        let out = slam.update(&scan, Some(truth));
+        assert!(out.status.is_ok(), "revolution {i}: {:?}", out.status);
+        if i > 0 {
+            sum += out.pose.distance_m(truth).powi(2);
+        }
+    }
+    (sum / 59.0).sqrt()
+}
+
+#[test]
+fn the_point_to_line_match_is_sub_cell_accurate() {
+    let grid_only = SlamConfig {
+        point_to_line: false,
+        ..Default::default()
+    };
+    // Measured 2026-12-22 (5 cm cells): grid match alone 36 mm noise-free and 18 mm with the
+    // lidar's noise; with the point-to-line finish 0.2 mm and 4 mm.
+    let exact = tracking_rmse_from_perfect_predictions(SlamConfig::default(), false);
+    let exact_grid = tracking_rmse_from_perfect_predictions(grid_only, false);
+    assert!(
+        exact < 0.002,
+        "noise-free, refined: RMSE {exact} m (bound 2 mm)"
+    );
+    assert!(
+        exact_grid > 0.01,
+        "noise-free, grid only: RMSE {exact_grid} m (expected > 1 cm)"
+    );
+    let noisy_rmse = tracking_rmse_from_perfect_predictions(SlamConfig::default(), true);
+    let noisy_grid = tracking_rmse_from_perfect_predictions(grid_only, true);
+    assert!(
+        noisy_rmse < 0.008,
+        "noisy, refined: RMSE {noisy_rmse} m (bound 8 mm)"
+    );
+    assert!(
+        noisy_rmse < 0.5 * noisy_grid,
+        "noisy: refined {noisy_rmse} m not under half the grid match's {noisy_grid} m"
+    );
 }

@@ -168,7 +168,11 @@ pub fn run(s: &Scenario, progress: &mut dyn FnMut(&Progress<'_>)) -> Result<RunO
     let mut boat = Boat::new(site.world.clone(), vessel, start)?;
     let mut sensors = sensors::Sensors::new(&s.noise, s.seed, hull_radius_m, s.pose_rate_hz);
     let geometry = *site.world.grid().geometry();
-    let cfg = PilotConfig::new(geometry, vessel, s.mode, tasks.clone());
+    let mut cfg = PilotConfig::new(geometry, vessel, s.mode, tasks.clone());
+    if s.pose == PoseSource::Slam {
+        // As the daemon does for POSE_SOURCE = 1 (`PilotVehicle::set_pose_source`).
+        cfg.observer = cfg.observer.for_slam();
+    }
     let mut pilot = Pilot::new(cfg).map_err(|e| SetupError::Pilot(e.to_string()))?;
     let reachable = metrics::reachable_water(site.world.grid(), start);
     let mut slam = match s.pose {

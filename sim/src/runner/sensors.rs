@@ -148,10 +148,7 @@ impl Sensors {
                 pose.y_m + n(&mut self.rng_pose, self.pose_sigma_m),
                 pose.psi_rad + n(&mut self.rng_pose, self.pose_sigma_rad),
             );
-            out.pose = Some(PoseMeasurement {
-                stamp: now,
-                pose: measured,
-            });
+            out.pose = Some(PoseMeasurement::new(now, measured));
             while self.next_pose_s <= t + 1e-9 {
                 self.next_pose_s += self.pose_period_s;
             }

@@ -191,10 +191,7 @@ impl SlamSource {
         }
         if out.status.is_ok() {
             self.last_trusted = Some(t);
-            return Some(PoseMeasurement {
-                stamp: t,
-                pose: out.pose,
-            });
+            return Some(autopilot::pose_source::slam_measurement(t, &out));
         }
         *self
             .untrusted
