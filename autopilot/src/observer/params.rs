@@ -66,8 +66,8 @@ impl ObserverParams {
     /// is not observable, and what it learned from the matches' noise just before (a few
     /// millinewtons) then carries the pose off at millimetres per second. A real current is
     /// still learned, over about a minute instead of seconds. Docking bench with SLAM (n = 60,
-    /// fixed / mode 1, 2026-12-22): seed 1 98 / 98 % with, 88 / 88 % without; seed 1000
-    /// 95 / 98 % with, 83 / 88 % without.
+    /// fixed / mode 1, 2026-12-22, while tuning): seed 1 98 / 98 % with, 88 / 88 % without;
+    /// seed 1000 95 / 98 % with, 83 / 88 % without.
     #[must_use]
     pub fn for_slam(self) -> Self {
         Self {

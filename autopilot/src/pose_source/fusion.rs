@@ -11,7 +11,8 @@
 //! are fused with the plain noise, not an infinite one: a covariance left to grow there lets
 //! the first constrained match after a free stretch, made against map parts written while
 //! free, pull the velocity hard. Measured in the docking bench with SLAM (n = 60, seed 1,
-//! fixed / mode 1, 2026-12-22): 1 m along free directions 73 / 75 %, the plain noise 95 / 92 %.
+//! fixed / mode 1, 2026-12-22, with the point-to-line finish and the prediction's weight, before
+//! the slower bias): 1 m along free directions 73 / 75 %, the plain noise 95 / 92 %.
 
 use crate::pilot::PoseMeasurement;
 use crate::slam::{Outcome, ScanConstraint};
@@ -23,8 +24,8 @@ pub const SLAM_POSE_SIGMA_M: f64 = 0.01;
 /// Heading noise of a well-constrained SLAM pose [rad] (the observer's default, 0.5°).
 pub const SLAM_HEADING_SIGMA_RAD: f64 = 0.5 * std::f64::consts::PI / 180.0;
 /// A direction with at least this share of the scan normals' energy is well constrained (a
-/// corner seen from its middle gives each translation about 0.5). Without the growth (0) the
-/// bench above docks 87 / 88 %.
+/// corner seen from its middle gives each translation about 0.5). Without the growth the bench
+/// above docks 87 / 88 % (with everything else of 2026-12-22), with it 95 / 97 %.
 pub const FULL_SHARE: f64 = 0.25;
 
 /// The covariance [m², m·rad, rad²] to fuse a pose matched under `constraint` with.

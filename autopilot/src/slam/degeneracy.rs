@@ -18,8 +18,9 @@ pub const WEAK_SHARE: f64 = 0.02;
 /// prediction is worth more than a handful of points: with the point-to-line match
 /// ([`super::surfels`]) the pose no longer jitters where the scan constrains it well, and what
 /// remained were matches that a few points constrained (shares 0.02-0.05), moving the pose
-/// 2-4 cm at once (docking bench with SLAM, n = 60, seed 1, fixed / mode 1, 2026-12-22:
-/// 95 / 92 % at 0.02, 98 / 98 % at 0.05, 95 / 92 % at 0.08). Without odometry the same 0.05
+/// 2-4 cm at once (docking bench with SLAM, n = 60, seed 1, fixed / mode 1, 2026-12-22, while
+/// tuning: 95 / 92 % at 0.02, 98 / 98 % at 0.05, 95 / 92 % at 0.08; the final configuration
+/// 95 / 97 %). Without odometry the same 0.05
 /// lets the repeated motion carry the pose off (the matching bench's basin run: ATE RMSE
 /// 118 mm against 6.6 mm at 0.02).
 pub const WEAK_SHARE_WITH_ODOMETRY: f64 = 0.05;

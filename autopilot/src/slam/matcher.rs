@@ -70,29 +70,60 @@ pub(crate) fn gauss_newton(
     iterations: usize,
     weak: &[Vector3<f64>],
 ) -> Option<PoseNed> {
-    let q: Matrix3<f64> = weak.iter().map(|v| v * v.transpose()).sum();
-    let p = Matrix3::identity() - q;
+    let projection = WeakProjection::new(weak);
     let mut pose = start;
     for _ in 0..iterations {
         let n = normal_equations(grid, points_body, pose);
-        let (h, g) = if weak.is_empty() {
-            (n.hessian, n.gradient)
+        let (next, converged) = projection.step(pose, n.hessian, n.gradient)?;
+        pose = next;
+        if converged {
+            break;
+        }
+    }
+    Some(pose)
+}
+
+/// One Gauss–Newton step that does not move along given weak directions (shared by the grid
+/// match and the point-to-line finish, `super::surfels`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct WeakProjection {
+    /// Q = Σ vvᵀ over the weak directions.
+    q: Matrix3<f64>,
+    /// P = I − Q.
+    p: Matrix3<f64>,
+    none: bool,
+}
+
+impl WeakProjection {
+    /// For orthonormal `weak` directions in [x, y, ψ·1 m].
+    pub fn new(weak: &[Vector3<f64>]) -> Self {
+        let q: Matrix3<f64> = weak.iter().map(|v| v * v.transpose()).sum();
+        Self {
+            q,
+            p: Matrix3::identity() - q,
+            none: weak.is_empty(),
+        }
+    }
+
+    /// The pose after the step δ solving Hδ = g in the weak directions' complement
+    /// ((PHP + sQ)δ = Pg, s = tr H / 3), and whether the step was below 1e-5 m and 1e-5 rad;
+    /// `None` when H is singular there or the step is not finite.
+    pub fn step(&self, pose: PoseNed, h: Matrix3<f64>, g: Vector3<f64>) -> Option<(PoseNed, bool)> {
+        let (h, g) = if self.none {
+            (h, g)
         } else {
-            let scale = n.hessian.trace() / 3.0;
-            (p * n.hessian * p + q * scale, p * n.gradient)
+            let scale = h.trace() / 3.0;
+            (self.p * h * self.p + self.q * scale, self.p * g)
         };
         let step = h.cholesky()?.solve(&g);
         if !step.iter().all(|v| v.is_finite()) {
             return None;
         }
-        pose = PoseNed::new(
+        let next = PoseNed::new(
             pose.x_m + step[0],
             pose.y_m + step[1],
             pose.psi_rad + step[2],
         );
-        if step[0].hypot(step[1]) < 1e-5 && step[2].abs() < 1e-5 {
-            break;
-        }
+        Some((next, step[0].hypot(step[1]) < 1e-5 && step[2].abs() < 1e-5))
     }
-    Some(pose)
 }

@@ -125,8 +125,7 @@ pub(crate) fn refine(
     prediction: PoseNed,
     prediction_weight: f64,
 ) -> Option<PoseNed> {
-    let q: Matrix3<f64> = weak.iter().map(|v| v * v.transpose()).sum();
-    let p = Matrix3::identity() - q;
+    let projection = super::matcher::WeakProjection::new(weak);
     let mut pose = start;
     for _ in 0..ROUNDS {
         let (s, c) = pose.psi_rad.sin_cos();
@@ -165,22 +164,9 @@ pub(crate) fn refine(
             h += Matrix3::identity() * prediction_weight;
             g -= d * prediction_weight;
         }
-        let (h, g) = if weak.is_empty() {
-            (h, g)
-        } else {
-            let scale = h.trace() / 3.0;
-            (p * h * p + q * scale, p * g)
-        };
-        let step = h.cholesky()?.solve(&g);
-        if !step.iter().all(|v| v.is_finite()) {
-            return None;
-        }
-        pose = PoseNed::new(
-            pose.x_m + step[0],
-            pose.y_m + step[1],
-            pose.psi_rad + step[2],
-        );
-        if step[0].hypot(step[1]) < 1e-5 && step[2].abs() < 1e-5 {
+        let (next, converged) = projection.step(pose, h, g)?;
+        pose = next;
+        if converged {
             break;
         }
     }
