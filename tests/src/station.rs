@@ -563,7 +563,9 @@ impl GroundStation {
         }))?;
         self.expect(
             &format!("PARAM_VALUE {name}"),
-            Duration::from_secs(2),
+            // 5 s, not 2: a CI run on a loaded 2-core machine once took longer (the daemon's
+            // reply was not late for the protocol, the test process was starved).
+            Duration::from_secs(5),
             |f| match &f.message {
                 Some(MavMessage::PARAM_VALUE(p)) if p.param_id.to_str().unwrap_or("") == name => {
                     Some(p.param_value)

@@ -17,7 +17,7 @@ use super::task::{DockAttitude, Task};
 use super::turn_first::{TurnFirst, TurnFirstParams};
 use crate::frames::{wrap_pi, PoseNed, VelocityBody};
 use crate::guidance::los_heading;
-use crate::plan::setpoint::setpoint;
+use crate::plan::setpoint::{clear_setpoint, setpoint};
 use crate::plan::PointNed;
 use crate::sensors::UltrasonicPosition;
 use crate::time::Instant;
@@ -539,7 +539,17 @@ impl Sequencer {
                 let lookahead = p.lookahead_m + open * extra;
                 // The whole path each cycle (segment 0): it is replanned at ≥ 2 Hz, so a
                 // segment index would not outlive it.
-                let target = setpoint(&path.points, here, lookahead, 0).map_or(goal, |s| s.point);
+                // A boat that can sway follows the line to the setpoint, so that line must not
+                // cut a corner; one that cannot turns in arcs anyway (measured: shortening its
+                // look-ahead cost mode 2 two harbour berths, touched in transit).
+                let target = if self.can_sway {
+                    // The path is borrowed from `nav`, whose cost map the check reads.
+                    let points = path.points.clone();
+                    clear_setpoint(nav.cost(), &points, here, lookahead)
+                } else {
+                    setpoint(&path.points, here, lookahead, 0).map(|s| s.point)
+                }
+                .unwrap_or(goal);
                 let d_target = target.distance_m(here);
                 let los = if d_target > 0.2 {
                     los_heading(pose, target.x_m, target.y_m).unwrap_or(pose.psi_rad)

@@ -4,6 +4,7 @@
 //! eq. 5.2 aims at this point.
 
 use super::path::PointNed;
+use crate::map::CostMap;
 use crate::sensors::Scan;
 use serde::{Deserialize, Serialize};
 
@@ -141,6 +142,54 @@ pub fn setpoint(
     })
 }
 
+/// Shortest look-ahead [`clear_setpoint`] falls back to [m].
+const MIN_LOOKAHEAD_M: f64 = 0.4;
+/// How much nearer an obstacle than both its ends the line to the setpoint may pass [m]: the
+/// cost map's distances are to cell centres, so a straight run beside a wall varies by up to
+/// half a cell.
+const CUT_TOLERANCE_M: f64 = 0.05;
+
+/// The look-ahead point on `path` ([`setpoint`]), shortened (halved, down to
+/// [`MIN_LOOKAHEAD_M`]) while the straight line to it passes nearer an obstacle than both the
+/// boat and the setpoint are: the controller steers along that line, so a look-ahead round a
+/// wall's end would cut its corner (the harbour breakwater's end was touched that way while
+/// exploring). `None` for an empty path.
+#[must_use]
+pub fn clear_setpoint(
+    cost: &CostMap,
+    path: &[PointNed],
+    here: PointNed,
+    lookahead_m: f64,
+) -> Option<PointNed> {
+    let clearance = |p: PointNed| {
+        cost.cell_at(p.x_m, p.y_m)
+            .map_or(0.0, |i| cost.distance_m(i))
+    };
+    let step_m = 0.5 * cost.geometry().resolution_m;
+    let mut lookahead = lookahead_m;
+    loop {
+        let target = setpoint(path, here, lookahead, 0)?.point;
+        if lookahead <= MIN_LOOKAHEAD_M {
+            return Some(target);
+        }
+        let ends = clearance(here).min(clearance(target));
+        let length = here.distance_m(target);
+        let samples = (length / step_m).ceil().clamp(1.0, 1000.0) as usize;
+        let cuts = (1..samples).any(|k| {
+            let t = k as f64 / samples as f64;
+            let p = PointNed::new(
+                here.x_m + t * (target.x_m - here.x_m),
+                here.y_m + t * (target.y_m - here.y_m),
+            );
+            clearance(p) < ends - CUT_TOLERANCE_M
+        });
+        if !cuts {
+            return Some(target);
+        }
+        lookahead = (lookahead * 0.5).max(MIN_LOOKAHEAD_M);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -212,5 +261,62 @@ mod tests {
             range_max_m: 6.0,
         };
         assert_eq!(nearest_obstacle_m(&scan), Some(0.9));
+    }
+
+    #[test]
+    fn the_look_ahead_shortens_rather_than_cut_a_wall_s_corner() {
+        use crate::map::{CostMap, CostParams, LidarState, MapParams, OccupancyMap};
+        // 40 × 40 cells of 0.1 m, free, with a wall from (2.0, 2.0) m north to the top edge
+        // (x ≥ 2.0 m, y 2.0-2.2 m); the path rounds its end 0.4 m off.
+        let g = crate::world::GridGeometry::new(40, 40, 0.1, [0.0, 0.0]);
+        let mut map = OccupancyMap::new(g, MapParams::default()).unwrap();
+        for i in 0..g.len() {
+            let c = g.cell_of_index(i).unwrap();
+            let [x, y] = g.cell_center_ned(c);
+            let wall = x >= 2.0 && (2.0..2.2).contains(&y);
+            map.set_lidar(
+                i,
+                if wall {
+                    LidarState::Occupied
+                } else {
+                    LidarState::Free
+                },
+            );
+        }
+        let mut cost = CostMap::new(g, CostParams::default());
+        cost.rebuild(&map);
+        let path = [
+            PointNed::new(3.0, 1.6),
+            PointNed::new(1.6, 1.6),
+            PointNed::new(1.6, 2.6),
+            PointNed::new(3.0, 2.6),
+        ];
+        let here = PointNed::new(2.0, 1.6);
+        let near = |p: PointNed| cost.cell_at(p.x_m, p.y_m).map(|i| cost.distance_m(i));
+        // The plain 1.2 m look-ahead lands past the corner; the line to it passes the wall's
+        // end closer than the boat and that point are.
+        let plain = setpoint(&path, here, 1.2, 0).unwrap().point;
+        let chosen = clear_setpoint(&cost, &path, here, 1.2).unwrap();
+        assert!(
+            chosen.distance_m(here) < plain.distance_m(here),
+            "{chosen:?} vs {plain:?}"
+        );
+        // Its line keeps at least the ends' clearance less the tolerance (sampled every 1 cm).
+        let ends = near(here).unwrap().min(near(chosen).unwrap());
+        for k in 1..100 {
+            let t = f64::from(k) / 100.0;
+            let p = PointNed::new(
+                here.x_m + t * (chosen.x_m - here.x_m),
+                here.y_m + t * (chosen.y_m - here.y_m),
+            );
+            assert!(near(p).unwrap() >= ends - CUT_TOLERANCE_M - 1e-9, "{p:?}");
+        }
+        // In open water the look-ahead is not shortened.
+        let open = [PointNed::new(0.5, 0.5), PointNed::new(0.5, 1.9)];
+        let here = PointNed::new(0.5, 0.5);
+        assert_eq!(
+            clear_setpoint(&cost, &open, here, 1.0),
+            setpoint(&open, here, 1.0, 0).map(|s| s.point)
+        );
     }
 }
