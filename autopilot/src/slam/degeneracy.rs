@@ -77,8 +77,25 @@ impl ScanConstraint {
     }
 }
 
-/// The constraint of the body-frame points (in scan order) at heading `psi_rad`, free below
-/// `weak_share`; `None` when there are too few usable normals to say.
+/// Unit normals of body points (in scan order) from the chord between their neighbours
+/// [`SPAN`] on each side, `None` where those are missing or farther apart than [`MAX_CHORD_M`]
+/// (not one surface). The degeneracy analysis and the point-to-line finish
+/// (`super::surfels::refine`) use the same normals.
+pub(crate) fn body_normals(points_body: &[[f64; 2]]) -> Vec<Option<[f64; 2]>> {
+    (0..points_body.len())
+        .map(|i| {
+            let a = points_body.get(i.checked_sub(SPAN)?)?;
+            let b = points_body.get(i + SPAN)?;
+            let (tx, ty) = (b[0] - a[0], b[1] - a[1]);
+            let chord = tx.hypot(ty);
+            (chord > 1e-6 && chord <= MAX_CHORD_M).then(|| [-ty / chord, tx / chord])
+        })
+        .collect()
+}
+
+/// The constraint of the body-frame points (in scan order, with their [`body_normals`]) at
+/// heading `psi_rad`, free below `weak_share`; `None` when there are too few usable normals to
+/// say.
 ///
 /// `weights` (one per point, 0-1; missing entries count 1) say how much each point can
 /// constrain (a normal counts with the least weight of the point and its chord's ends): a point that falls where the map knows no surface (a wall just come into range)
@@ -86,6 +103,7 @@ impl ScanConstraint {
 /// (see `Slam::known_weights`).
 pub(crate) fn constraint(
     points_body: &[[f64; 2]],
+    normals_body: &[Option<[f64; 2]>],
     weights: &[f64],
     psi_rad: f64,
     weak_share: f64,
@@ -102,14 +120,10 @@ pub(crate) fn constraint(
             continue;
         }
         let w = w.min(1.0);
-        let ([ax, ay], [bx, by]) = (points_body[i - SPAN], points_body[i + SPAN]);
-        let (tx, ty) = (bx - ax, by - ay);
-        let chord = tx.hypot(ty);
-        if !(chord > 1e-6 && chord <= MAX_CHORD_M) {
+        let (Some(&Some([nx, ny])), Some(&[px, py])) = (normals_body.get(i), points_body.get(i))
+        else {
             continue;
-        }
-        let (nx, ny) = (-ty / chord, tx / chord);
-        let [px, py] = points_body[i];
+        };
         let j = Vector3::new(nx, ny, px * ny - py * nx);
         h += j * j.transpose() * w;
         used += w;
@@ -136,15 +150,21 @@ pub(crate) fn constraint(
 /// constrained or there are no usable normals (see [`constraint`]), free below [`WEAK_SHARE`].
 pub(crate) fn weak_directions(
     points_body: &[[f64; 2]],
+    normals_body: &[Option<[f64; 2]>],
     weights: &[f64],
     psi_rad: f64,
 ) -> Vec<Vector3<f64>> {
-    constraint(points_body, weights, psi_rad, WEAK_SHARE).map_or_else(Vec::new, |c| c.weak())
+    constraint(points_body, normals_body, weights, psi_rad, WEAK_SHARE)
+        .map_or_else(Vec::new, |c| c.weak())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn weak_of(points: &[[f64; 2]], weights: &[f64], psi_rad: f64) -> Vec<Vector3<f64>> {
+        weak_directions(points, &body_normals(points), weights, psi_rad)
+    }
 
     /// Body-frame points of a straight wall 3 m ahead (x = 3 m), y from −4 m to 4 m every 5 cm,
     /// with a ±5 mm saw-tooth of range noise.
@@ -160,7 +180,7 @@ mod tests {
     #[test]
     fn a_straight_wall_leaves_the_translation_along_it_free() {
         for psi in [0.0, 0.7, -2.0] {
-            let weak = weak_directions(&wall(), &[], psi);
+            let weak = weak_of(&wall(), &[], psi);
             assert_eq!(weak.len(), 1, "psi {psi}: {weak:?}");
             // Along the wall: body y, i.e. world (−sin ψ, cos ψ), no rotation (to 0.05 of the
             // unit vector, sign free).
@@ -176,15 +196,15 @@ mod tests {
         let mut pts = wall();
         // A second wall across the first, at y = 4 m, from x = 3 m back to 0.5 m.
         pts.extend((0..=50).map(|k| [3.0 - 0.05 * f64::from(k), 4.0]));
-        assert!(weak_directions(&pts, &[], 0.3).is_empty());
+        assert!(weak_of(&pts, &[], 0.3).is_empty());
     }
 
     #[test]
     fn too_few_or_scattered_points_give_no_directions() {
-        assert!(weak_directions(&[], &[], 0.0).is_empty());
-        assert!(weak_directions(&[[1.0, 0.0], [0.0, 1.0]], &[], 0.0).is_empty());
+        assert!(weak_of(&[], &[], 0.0).is_empty());
+        assert!(weak_of(&[[1.0, 0.0], [0.0, 1.0]], &[], 0.0).is_empty());
         // Points 1 m apart are not one surface: no normals.
         let far: Vec<[f64; 2]> = (0..20).map(|k| [f64::from(k), 0.0]).collect();
-        assert!(weak_directions(&far, &[], 0.0).is_empty());
+        assert!(weak_of(&far, &[], 0.0).is_empty());
     }
 }

@@ -386,9 +386,11 @@ impl Slam {
         } else {
             WEAK_SHARE
         };
-        let constraint = degeneracy::constraint(&points, &known, prediction.psi_rad, weak_share);
+        let normals = degeneracy::body_normals(&points);
+        let constraint =
+            degeneracy::constraint(&points, &normals, &known, prediction.psi_rad, weak_share);
         let weak = constraint.map_or_else(Vec::new, |c| c.weak());
-        let Some((estimate, n)) = self.gauss_newton(&points, prediction, &weak) else {
+        let Some((estimate, n)) = self.gauss_newton(&points, &normals, prediction, &weak) else {
             return self.fail(prediction, Status::Degenerate, 0.0);
         };
         let score = score(&n, points.len());
@@ -432,8 +434,9 @@ impl Slam {
     #[must_use]
     pub fn match_points(&self, points_body: &[[f64; 2]], start: PoseNed) -> Option<(PoseNed, f64)> {
         let known = self.known_weights(points_body, start);
-        let weak = degeneracy::weak_directions(points_body, &known, start.psi_rad);
-        self.gauss_newton(points_body, start, &weak)
+        let normals = degeneracy::body_normals(points_body);
+        let weak = degeneracy::weak_directions(points_body, &normals, &known, start.psi_rad);
+        self.gauss_newton(points_body, &normals, start, &weak)
             .map(|(p, n)| (p, score(&n, points_body.len())))
     }
 
@@ -458,6 +461,7 @@ impl Slam {
     fn gauss_newton(
         &self,
         points_body: &[[f64; 2]],
+        normals_body: &[Option<[f64; 2]>],
         start: PoseNed,
         weak: &[nalgebra::Vector3<f64>],
     ) -> Option<(PoseNed, matcher::Normal)> {
@@ -467,12 +471,11 @@ impl Slam {
                 matcher::gauss_newton(grid, points_body, estimate, self.config.iterations, weak)?;
         }
         if self.config.point_to_line {
-            let normals = surfels::body_normals(points_body);
             // Without enough centroids yet (the first revolutions) the grid match stands.
             if let Some(refined) = surfels::refine(
                 &self.surfels,
                 points_body,
-                &normals,
+                normals_body,
                 estimate,
                 weak,
                 start,

@@ -25,10 +25,6 @@ const HUBER_M: f64 = 0.02;
 const MIN_MATCHES: usize = 30;
 /// Correspondence rounds (each one Gauss–Newton step on the linearised problem).
 const ROUNDS: usize = 3;
-/// Neighbours on each side whose chord gives a scan point's normal, and the longest chord
-/// that is still one surface [m] (as in [`super::degeneracy`]).
-const NORMAL_SPAN: usize = 2;
-const NORMAL_MAX_CHORD_M: f64 = 0.5;
 
 /// Endpoint count and sum of one cell (NED, relative to the cell's centre) [m].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -97,21 +93,7 @@ impl Surfels {
     }
 }
 
-/// Unit normals of body points (in scan order) from their neighbours' chord, `None` where the
-/// neighbours are missing or too far apart to be one surface.
-pub(crate) fn body_normals(points_body: &[[f64; 2]]) -> Vec<Option<[f64; 2]>> {
-    (0..points_body.len())
-        .map(|i| {
-            let a = points_body.get(i.checked_sub(NORMAL_SPAN)?)?;
-            let b = points_body.get(i + NORMAL_SPAN)?;
-            let (tx, ty) = (b[0] - a[0], b[1] - a[1]);
-            let chord = tx.hypot(ty);
-            (chord > 1e-6 && chord <= NORMAL_MAX_CHORD_M).then(|| [-ty / chord, tx / chord])
-        })
-        .collect()
-}
-
-/// Point-to-line refinement of `start` for body points (with their [`body_normals`]) against
+/// Point-to-line refinement of `start` for body points (with their [`super::degeneracy::body_normals`]) against
 /// the centroids of `surfels`, with `prediction` weighted by `prediction_weight` (0: not at
 /// all), not moving along the orthonormal `weak` directions (as
 /// [`super::matcher::gauss_newton`]). `None` when fewer than 30 points found a centroid or the

@@ -342,17 +342,34 @@ fn surfaces_the_map_does_not_know_yet_leave_the_lone_wall_degenerate() {
     // The full scan also sees the room's other walls, the pier and the box: by geometry alone
     // nothing is free…
     let full = valid_points(&scan_at(truth));
-    assert!(degeneracy::weak_directions(&full, &[], truth.psi_rad).is_empty());
+    assert!(degeneracy::weak_directions(
+        &full,
+        &degeneracy::body_normals(&full),
+        &[],
+        truth.psi_rad
+    )
+    .is_empty());
     // … but those surfaces are not in the map, so against it only the east wall constrains:
     // one free direction, along the wall (world y, to 0.05 of the unit vector, sign free).
     let known = slam.known_weights(&full, truth);
-    let weak = degeneracy::weak_directions(&full, &known, truth.psi_rad);
+    let weak = degeneracy::weak_directions(
+        &full,
+        &degeneracy::body_normals(&full),
+        &known,
+        truth.psi_rad,
+    );
     assert_eq!(weak.len(), 1, "{weak:?}");
     assert!(weak[0][1].abs() > 0.95, "{weak:?}");
     // Once the map knows them too, nothing is free.
     slam.integrate(truth, &full);
     let known = slam.known_weights(&full, truth);
-    assert!(degeneracy::weak_directions(&full, &known, truth.psi_rad).is_empty());
+    assert!(degeneracy::weak_directions(
+        &full,
+        &degeneracy::body_normals(&full),
+        &known,
+        truth.psi_rad
+    )
+    .is_empty());
 }
 
 /// Range noise like the simulator's lidar (σ = 2 mm + 0.5 % of range), from a seeded
