@@ -56,18 +56,23 @@ impl Default for ObserverParams {
 
 /// How much slower the bias may be learned and change with SLAM as the pose source
 /// ([`ObserverParams::for_slam`]).
-pub const SLAM_BIAS_SCALE: f64 = 0.1;
+pub const SLAM_BIAS_SCALE: f64 = 0.03;
 
 impl ObserverParams {
     /// The parameters for SLAM as the pose source: the bias's initial uncertainty and random
-    /// walk scaled by [`SLAM_BIAS_SCALE`] (0.03 N initially, 0.002 N/√s). With external
+    /// walk scaled by [`SLAM_BIAS_SCALE`] (0.009 N initially, 0.0006 N/√s). With external
     /// positioning every direction is measured and a current is learned in seconds; SLAM leaves
     /// directions free for tens of seconds (a corridor between parallel quays), where the bias
-    /// is not observable, and what it learned from the matches' noise just before (a few
-    /// millinewtons) then carries the pose off at millimetres per second. A real current is
-    /// still learned, over about a minute instead of seconds. Docking bench with SLAM (n = 60,
-    /// fixed / mode 1, 2026-12-22, while tuning): seed 1 98 / 98 % with, 88 / 88 % without;
-    /// seed 1000 95 / 98 % with, 83 / 88 % without.
+    /// is not observable, and what it learned from the matches' noise just before carries the
+    /// pose off: at this hull's low-speed damping (1.96 kg/s in surge) a bias 2 mN wrong is
+    /// 1 mm/s, 5 cm over a 50 s corridor (seen in the docking bench, harbour berth 1 of seed 1,
+    /// with a scale of 0.1). A real current is still learned, over minutes instead of seconds
+    /// (0.1 m/s: 19 % of its bias after 30 s, 85 % after 300 s,
+    /// `tests::with_slam_parameters_a_current_is_still_learned`); the pose itself stays
+    /// measured meanwhile.
+    /// Docking bench with SLAM (n = 60 × seeds 1, 1000, 2000, fixed / mode 1, 2026-12-22):
+    /// 0.1 → 0.03 raised the successes from 344 to 352 of 360 (with the pooled centroids of
+    /// `slam::surfels`); earlier, 1 → 0.1 from 88 / 88 % to 98 / 98 % (seed 1).
     #[must_use]
     pub fn for_slam(self) -> Self {
         Self {

@@ -370,15 +370,20 @@ fn out_of_order_and_too_old_measurements() {
     assert_eq!(obs.estimate().unwrap().stamp, now);
 }
 
-#[test]
-fn estimates_a_constant_current() {
-    // No thrust, a 0.1 m/s current to the east: the hull ends up drifting with the water.
-    // In the observer's model that takes the NED bias that balances the hull's damping at
-    // 0.1 m/s sway: b_E = −(Y_v + Y_v|v| · 0.1) · 0.1 = 0.54 N, b_N = 0.
+/// A 0.1 m/s current to the east, no thrust, observed for `seconds` with pose measurements
+/// at 10 Hz (σ 1 cm, 0.5°) by an observer with `params` (their pose noise replaced by
+/// those): the final estimate, the truth, and the NED bias that balances the hull's damping at
+/// 0.1 m/s sway, b_E = −(Y_v + Y_v|v| · 0.1) · 0.1 = 0.54 N (b_N = 0).
+fn current_run(params: ObserverParams, seconds: f64) -> (Estimate, Truth, f64) {
     let mut rng = ChaCha8Rng::seed_from_u64(9);
     let mut truth = Truth::new(PoseNed::new(0.0, 0.0, 0.0), (0.0, 0.1));
-    let mut obs = observer(0.01, 0.5f64.to_radians());
-    for k in 0..10_000u64 {
+    let params = ObserverParams {
+        pose_sigma_m: 0.01,
+        heading_sigma_rad: 0.5f64.to_radians(),
+        ..params
+    };
+    let mut obs = Observer::new(VesselParams::default(), params).unwrap();
+    for k in 0..(seconds / 0.02).round() as u64 {
         obs.predict(at(k), ForceBody::default()).unwrap();
         if k % 5 == 0 {
             let z = noisy(truth.pose(), &mut rng, 0.01, 0.5f64.to_radians());
@@ -388,7 +393,14 @@ fn estimates_a_constant_current() {
     }
     let v = VesselParams::default();
     let want = -(v.y_v_kgps + v.y_vv_kgpm * 0.1) * 0.1;
-    let e = obs.estimate().unwrap();
+    (obs.estimate().unwrap(), truth, want)
+}
+
+#[test]
+fn estimates_a_constant_current() {
+    // No thrust: the hull ends up drifting with the water, which in the observer's model
+    // takes the bias that balances the damping.
+    let (e, truth, want) = current_run(ObserverParams::default(), 200.0);
     eprintln!(
         "bias {:?} (want east {want:.3} N), velocity {:?}",
         e.bias, e.velocity
@@ -398,6 +410,26 @@ fn estimates_a_constant_current() {
     assert!(e.bias.x_n.abs() < 0.05, "{:?}", e.bias);
     assert!((e.velocity.v_mps - 0.1).abs() < 0.005, "{:?}", e.velocity);
     assert!(e.pose.distance_m(truth.pose()) < 0.01);
+}
+
+#[test]
+fn with_slam_parameters_a_current_is_still_learned() {
+    // The slower bias of `for_slam` (SLAM_BIAS_SCALE) still follows a real current, over
+    // minutes instead of seconds.
+    let slam = ObserverParams::default().for_slam();
+    let (early, _, want) = current_run(slam, 30.0);
+    let (e, truth, _) = current_run(slam, 300.0);
+    eprintln!(
+        "after 30 s bias {:?}, after 300 s {:?} (want east {want:.3} N)",
+        early.bias, e.bias
+    );
+    // Measured: 19 % of 0.54 N after 30 s, 85 % after 300 s (external positioning: within
+    // 10 % after 200 s, `estimates_a_constant_current`). Asserted: after 300 s b_E within
+    // 25 % and the pose within 1 cm (the pose is measured whatever the bias); after 30 s below
+    // half of it (the scale does slow the learning).
+    assert!((e.bias.y_n - want).abs() < 0.25 * want, "{:?}", e.bias);
+    assert!(e.pose.distance_m(truth.pose()) < 0.01);
+    assert!(early.bias.y_n < 0.5 * want, "{:?}", early.bias);
 }
 
 #[test]

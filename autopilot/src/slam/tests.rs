@@ -418,8 +418,9 @@ fn the_point_to_line_match_is_sub_cell_accurate() {
         point_to_line: false,
         ..Default::default()
     };
-    // Measured 2026-12-22 (5 cm cells): grid match alone 36 mm noise-free and 18 mm with the
-    // lidar's noise; with the point-to-line finish 0.2 mm and 4 mm.
+    // Measured 2026-12-22 (5 cm cells): grid match alone 36 mm noise-free and 23 mm with the
+    // lidar's noise; with the point-to-line finish 0.7 mm and 1.9 mm (against the pooled
+    // centroids of `surfels`; 0.2 mm and 4 mm against the nearest cell's centroid).
     let exact = tracking_rmse_from_perfect_predictions(SlamConfig::default(), false);
     let exact_grid = tracking_rmse_from_perfect_predictions(grid_only, false);
     assert!(
@@ -432,6 +433,13 @@ fn the_point_to_line_match_is_sub_cell_accurate() {
     );
     let noisy_rmse = tracking_rmse_from_perfect_predictions(SlamConfig::default(), true);
     let noisy_grid = tracking_rmse_from_perfect_predictions(grid_only, true);
+    eprintln!(
+        "tracking RMSE [mm]: noise-free {:.2} refined / {:.2} grid; noisy {:.2} / {:.2}",
+        exact * 1e3,
+        exact_grid * 1e3,
+        noisy_rmse * 1e3,
+        noisy_grid * 1e3
+    );
     assert!(
         noisy_rmse < 0.008,
         "noisy, refined: RMSE {noisy_rmse} m (bound 8 mm)"
