@@ -71,8 +71,9 @@ impl ObserverParams {
     /// `tests::with_slam_parameters_a_current_is_still_learned`); the pose itself stays
     /// measured meanwhile.
     /// Docking bench with SLAM (n = 60 × seeds 1, 1000, 2000, fixed / mode 1, 2026-12-22):
-    /// 0.1 → 0.03 raised the successes from 344 to 352 of 360 (with the pooled centroids of
-    /// `slam::surfels`); earlier, 1 → 0.1 from 88 / 88 % to 98 / 98 % (seed 1).
+    /// beside the pooled centroids of `slam::surfels`, 0.1 → 0.03 took the successes from 344
+    /// to 352 of 360 in an A/B run (the bench's noise is about ±5 of 360; the final code
+    /// measured 347); earlier, 1 → 0.1 from 88 / 88 % to 98 / 98 % (seed 1).
     #[must_use]
     pub fn for_slam(self) -> Self {
         Self {

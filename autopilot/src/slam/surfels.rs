@@ -77,7 +77,7 @@ impl Surfels {
     /// centimetre in which the pose drifted freely. The pooled centroid takes the endpoints of
     /// both sides, so it lies on the surface (for a surface straight over the 12 cm window).
     /// Docking bench with SLAM (n = 60 × seeds 1, 1000, 2000, fixed / mode 1, 2026-12-22):
-    /// SLAM ATE RMSE median 10 → 6 mm, final dock error median 17 → 13 mm.
+    /// SLAM ATE RMSE median 10 → 6 mm, final dock error median 17 → 13-14 mm.
     fn pooled_centroid(&self, x: f64, y: f64) -> Option<Vector2<f64>> {
         let g = &self.geometry;
         let centre = g.cell_at_ned(x, y)?;
