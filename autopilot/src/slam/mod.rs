@@ -11,10 +11,10 @@
 //! stays at the prediction (the odometry hint, else the last motion repeated); only the points
 //! that fall on surfaces the map already knows count there (a wall just come into range has
 //! nothing to be matched against yet). The grid match is then finished point-to-line against
-//! the endpoint centroids of the finest cells ([`surfels`], [`SlamConfig::point_to_line`]),
-//! because a grid places a wall only to within a cell and the grid match is biased by up to
-//! half of one (noise-free synthetic room: 36 mm RMSE from a perfect prediction, 0.2 mm with
-//! the refinement); that final match also weighs the prediction a little
+//! the endpoint centroids of the finest cells, pooled over 3 × 3 cells ([`surfels`],
+//! [`SlamConfig::point_to_line`]), because a grid places a wall only to within a cell and the
+//! grid match is biased by up to half of one (noise-free synthetic room: 36 mm RMSE from a
+//! perfect prediction, 0.7 mm with the refinement); that final match also weighs the prediction a little
 //! ([`SlamConfig::prediction_weight`]). The map is
 //! updated only after the pose moved [`SlamConfig::map_update_distance_m`] or turned
 //! [`SlamConfig::map_update_angle_rad`]. Every revolution returns an [`Outcome`] with a

@@ -4,7 +4,8 @@
 //! good its start (`tests::the_point_to_line_match_is_sub_cell_accurate`), by an amount that
 //! changes as the walls in range change; each map update writes that error in and the pose
 //! drifts. Each finest cell here also keeps the count and sum of the endpoints that fell in it;
-//! their centroid lies on the surface to a fraction of the range noise. [`refine`] then
+//! pooled over 3 × 3 cells, their centroid lies on the surface to a fraction of the range noise
+//! (one cell's alone does not: see [`Surfels::pooled_centroid`]). [`refine`] then
 //! minimises point-to-line distances (Censi 2008, against the map instead of the previous
 //! scan): for each scan point, the distance along its own surface normal (from its scan
 //! neighbours) to the centroid of the endpoints in the 3 × 3 cells around it.
